@@ -49,7 +49,7 @@ fn bench(c: &mut Criterion) {
         });
     }
     c.bench_function("watch_one_pose", |b| {
-        b.iter(|| checker.watch(black_box(&model), black_box(&rest)))
+        b.iter(|| checker.watch(black_box(&model), black_box(&rest)).is_ok())
     });
 }
 

@@ -272,7 +272,7 @@ impl Progress {
             if t == self.total {
                 eprintln!();
             }
-        } else if t % (self.total / 10).max(1) == 0 || t == self.total {
+        } else if t.is_multiple_of((self.total / 10).max(1)) || t == self.total {
             eprintln!("{line}");
         }
     }

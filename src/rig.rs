@@ -41,7 +41,7 @@ pub enum RigError {
     },
     /// The watchdog stopped the arm during a move; the arm holds its position.
     #[error("watchdog stopped the arm: {0}")]
-    Watchdog(Violation),
+    Watchdog(Box<Violation>),
     /// The controller reported a fault or a lost link (hardware backend).
     #[error("controller fault: {0}")]
     Fault(String),

@@ -457,7 +457,7 @@ impl Scenario {
             }
         }
         if let Some(sw) = &self.sweep {
-            if sw.key.is_some() != !sw.values.is_empty() {
+            if sw.key.is_some() == sw.values.is_empty() {
                 return e(
                     "sweep.values",
                     "a sweep needs both `key` and a non-empty `values`".into(),

@@ -20,10 +20,13 @@ fn checker() -> SafetyChecker {
     SafetyChecker::new(SafetyConfig::default())
 }
 
+/// A zone as the oracle keeps it: name, pose, box, and its lower and upper corners.
+type OracleZone = (String, Pose, Cuboid, [f64; 3], [f64; 3]);
+
 /// An independent oracle: every non-exempt shape as the model's own parry shape
 /// (`Primitive::to_parry`), tested with `intersection_test` against the zone boxes.
 struct Oracle {
-    zones: Vec<(String, Pose, Cuboid, [f64; 3], [f64; 3])>,
+    zones: Vec<OracleZone>,
     shapes: Vec<(LinkShape, SharedShape)>,
 }
 

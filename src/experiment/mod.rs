@@ -399,8 +399,7 @@ pub fn run_with(
         StereoCameras::new(scn.cameras.clone()).map_err(|e| anyhow::anyhow!("cameras: {e}"))?;
     let nominal_sigma = scn.cameras.noise.sigma;
     let mut applied: Option<Disturbances> = None;
-    let mut sampler =
-        TargetSampler::new(scn.sampler.clone(), stream_seed(scn.seed, Stream::Targets));
+    let mut sampler = TargetSampler::new(scn.sampler, stream_seed(scn.seed, Stream::Targets));
     let mut cam_rng = ChaCha8Rng::seed_from_u64(stream_seed(scn.seed, Stream::Cameras));
     let rest = rest_pose();
     let mut averages = output::Averages::new(scn.fine_moves);
@@ -420,13 +419,12 @@ pub fn run_with(
                 segment,
                 delta_mm,
             } = ev
+                && *at_trial == t
             {
-                if *at_trial == t {
-                    rig.change_segment(*segment, delta_mm * 1e-3)?;
-                    writer.event(t, &format!("segment {segment:?} {delta_mm:+} mm"), true);
-                    if let Some(obs) = control.observer.as_deref_mut() {
-                        obs.on_event(t, &format!("segment {segment:?} {delta_mm:+} mm"));
-                    }
+                rig.change_segment(*segment, delta_mm * 1e-3)?;
+                writer.event(t, &format!("segment {segment:?} {delta_mm:+} mm"), true);
+                if let Some(obs) = control.observer.as_deref_mut() {
+                    obs.on_event(t, &format!("segment {segment:?} {delta_mm:+} mm"));
                 }
             }
         }
@@ -457,10 +455,10 @@ pub fn run_with(
         }
         averages.push(&rec);
         writer.trial(&rec, &averages)?;
-        if let Some(net) = ctrl.learner() {
-            if scn.snapshots.contains(&t) {
-                writer.snapshot(t, net)?;
-            }
+        if let Some(net) = ctrl.learner()
+            && scn.snapshots.contains(&t)
+        {
+            writer.snapshot(t, net)?;
         }
         (control.progress)(&rec, &averages);
         if let Some(obs) = control.observer.as_deref_mut() {

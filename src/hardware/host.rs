@@ -770,7 +770,10 @@ impl ControlTask {
             }
         }
         if let Err(v) = self.safety.watch(&self.model, &r.joints) {
-            return (Job::Done(Err(RigError::Watchdog(v))), hold_here(&r.joints));
+            return (
+                Job::Done(Err(RigError::Watchdog(Box::new(v)))),
+                hold_here(&r.joints),
+            );
         }
         let idx = if m.applied < m.n {
             m.applied + 1

@@ -92,7 +92,7 @@ fn run_one(path: &Path, dir: &Path, opts: &FigureOptions, stop: &AtomicBool) -> 
 pub fn read_summary(dir: &Path) -> Result<RunSummary> {
     let p = dir.join("summary.json");
     let text = std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
-    Ok(serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?)
+    serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))
 }
 
 /// Run everything and write the plots and `report.md`. Returns the claims table.

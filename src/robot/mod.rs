@@ -283,7 +283,7 @@ impl ArmModel {
                     )));
                 }
                 let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
-                if !(a.norm() > 1e-9) || !a.iter().all(|v| v.is_finite()) {
+                if !a.iter().all(|v| v.is_finite()) || a.norm() <= 1e-9 {
                     return Err(err(format!("joint `{name}` has a degenerate axis")));
                 }
                 axes[i] = Unit::new_normalize(a);

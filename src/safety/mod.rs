@@ -875,6 +875,9 @@ impl SafetyChecker {
 
     /// The watchdog's test of one pose during a move: a link inside a zone (no clearance), a
     /// joint beyond its limits by more than `watchdog_joint_tolerance`, or an invalid reading.
+    // A Violation is returned at most once per stopped move; boxing it would only add an
+    // allocation to the API.
+    #[allow(clippy::result_large_err)]
     pub fn watch(&self, model: &ArmModel, q: &Joints) -> Result<(), Violation> {
         let fault = |kind, reason: String| Violation {
             kind,

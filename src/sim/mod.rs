@@ -75,7 +75,7 @@ impl Rig for KinematicArm {
                 // Hold at the last safe setpoint.
                 self.q = tr.setpoint(k - 1);
                 self.elapsed += (k as f64) * crate::robot::trajectory::CONTROL_CYCLE;
-                return Err(RigError::Watchdog(v));
+                return Err(RigError::Watchdog(Box::new(v)));
             }
         }
         self.q = tr.to;

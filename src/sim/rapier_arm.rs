@@ -143,7 +143,7 @@ impl RapierArm {
         servo: ServoConfig,
         start: Joints,
     ) -> Result<Self, RigError> {
-        servo.validate().map_err(|e| RigError::Fault(e))?;
+        servo.validate().map_err(RigError::Fault)?;
         model.check_limits(&start).map_err(|reason| {
             RigError::Rejected(crate::safety::Rejection::joint_limit(reason, 0.0))
         })?;
@@ -210,7 +210,7 @@ impl RapierArm {
             let j = &mut urdf.joints[joint_of_name[3 + k]].joint;
             j.limit_axes.remove(JointAxesMask::ANG_X);
             j.lock_axes(JointAxesMask::ANG_X);
-            j.local_frame1 = j.local_frame1 * Pose::rotation(Vector::X * wrist[k] as f32);
+            j.local_frame1 *= Pose::rotation(Vector::X * wrist[k] as f32);
         }
         // Geometry changes already applied to the model.
         for ch in model.changes() {
@@ -372,7 +372,9 @@ impl RapierArm {
             self.world.step();
             if self.trace.is_some() {
                 let q = self.state().0;
-                self.trace.as_mut().expect("checked").push(q);
+                if let Some(trace) = self.trace.as_mut() {
+                    trace.push(q);
+                }
             }
         }
         self.elapsed += CONTROL_CYCLE;
@@ -400,7 +402,7 @@ impl RapierArm {
             }
             if let Err(v) = self.safety.watch(&self.model, &q) {
                 self.hold();
-                return Err(RigError::Watchdog(v));
+                return Err(RigError::Watchdog(Box::new(v)));
             }
             prev = q;
             self.cycle(target);
@@ -490,7 +492,7 @@ impl Rig for RapierArm {
             let (q, _) = self.state();
             if let Err(v) = self.safety.watch(&self.model, &q) {
                 self.hold();
-                return Err(RigError::Watchdog(v));
+                return Err(RigError::Watchdog(Box::new(v)));
             }
             self.cycle(&tr.setpoint(k));
         }
