@@ -11,7 +11,7 @@
 use crate::rig::{MoveReport, Rig, RigError, verify_fresh};
 use crate::robot::trajectory::CONTROL_CYCLE;
 use crate::robot::{
-    ArmModel, GeometryChange, JOINT_NAMES, Joints, LAMP_LINK, LINK_NAMES, LinkShape, MotionLimits,
+    ArmModel, GeometryChange, JOINT_NAMES, Joints, LAMP_LINK, LINK_NAMES, MotionLimits,
     RobotError, Segment,
 };
 use crate::safety::{CheckedMotion, SafetyChecker};
@@ -157,12 +157,12 @@ impl RapierArm {
         let options = UrdfLoaderOptions {
             make_roots_fixed: true,
             rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
-            // Colliders carry no mass (the URDF's inertials do) and take part in no contacts:
-            // the safety zones live outside the physics world.
-            collider_blueprint: ColliderBuilder::default()
-                .density(0.0)
-                .collision_groups(InteractionGroups::none())
-                .solver_groups(InteractionGroups::none()),
+            // No colliders: the URDF's inertials give the mass, self-contacts are off, and the
+            // safety zones live outside the physics world (parry3d in `safety`), so colliders
+            // would only cost their bounding-box and CCD updates every substep (about 10% of a
+            // rapier run).
+            create_colliders_from_collision_shapes: false,
+            create_colliders_from_visual_shapes: false,
             ..Default::default()
         };
         let (mut urdf, robot) = UrdfRobot::from_file(&path, options, None).map_err(|e| {
@@ -249,11 +249,6 @@ impl RapierArm {
             }
         }
         let handle = handle.expect("joint 2 handle set above");
-        for ch in model.changes() {
-            if let Some(s) = &ch.added_shape {
-                insert_shape(&mut world, bodies[s.link], s);
-            }
-        }
 
         let mut arm = RapierArm {
             world,
@@ -455,16 +450,6 @@ impl RapierArm {
     }
 }
 
-fn insert_shape(world: &mut PhysicsWorld, body: RigidBodyHandle, s: &LinkShape) {
-    let co = ColliderBuilder::new(s.primitive.to_parry())
-        .position(to_pose(&s.parry_local_pose()))
-        .density(0.0)
-        .collision_groups(InteractionGroups::none())
-        .solver_groups(InteractionGroups::none());
-    world
-        .colliders
-        .insert_with_parent(co, body, &mut world.bodies);
-}
 
 impl Rig for RapierArm {
     fn name(&self) -> &'static str {
@@ -525,9 +510,6 @@ impl Rig for RapierArm {
         link.joint.data.local_frame1.translation = to_pose(&change.new_origin).translation;
         mb.forward_kinematics(&self.world.bodies, true);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
-        if let Some(s) = &change.added_shape {
-            insert_shape(&mut self.world, self.bodies[s.link], s);
-        }
         // Let the servos take up the new load.
         let target = self.setpoint;
         self.settle(&target, self.servo.settle_timeout)?;
