@@ -11,8 +11,10 @@ use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig, rest_pose};
 fn moves(c: &mut Criterion) {
     let model = ArmModel::puma562().unwrap();
     let a = rest_pose();
-    // 1 rad on each of joints 1-3 (elbow-up posture kept: 40 -> -17 deg, -170 -> -113 deg).
-    let b = a + Joints::new(1.0, -1.0, 1.0);
+    // 1 rad on each of joints 1-3, elbow-up posture kept (q2 40 -> 97 deg, q3 -170 -> -113 deg:
+    // the arm raised, the lamp at 1.7 m). The earlier target (q2 -> -17 deg) put the lamp into
+    // the table's safety margin, so every move was refused.
+    let b = a + Joints::new(1.0, 1.0, 1.0);
     let mut g = c.benchmark_group("move_1rad");
     g.sample_size(30);
     let mut arm = RapierArm::new(
