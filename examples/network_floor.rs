@@ -21,6 +21,12 @@
 //! the error of the partition and of the averaging (16)-(18), not of the learning rules (9)-(10).
 //! (Not a strict lower bound: a least-squares linear fit over a cell can beat the tangent map.)
 //!
+//! `--retrain K` adds a fifth set: the network's outputs (the true ones with `--w`) trained
+//! for `K` more trials with the paper's rules (9)-(10), its reference vectors frozen (`ε = 0`)
+//! and `ε'`, `λ'`, `λ_mix` held at their values at `t`, on fresh targets (kinematic arm, no
+//! safety check): how far the learning rules get on this partition, given all the time they
+//! want. Neural gas only.
+//!
 //! It also prints how the units' lamp positions spread over the workspace against the targets'
 //! (distance from the shoulder, and depth `x` towards the cameras), and where the worst targets
 //! lie relative to the nearest unit.
@@ -62,12 +68,16 @@ fn image_jacobian(
     Some(j)
 }
 
+/// Per unit: true theta, true A (row-major), and the lamp position the cameras see at w.
+type Truth = ([f64; 3], [f64; 12], Point3<f64>);
+
 struct Args {
     dir: PathBuf,
     w: Option<PathBuf>,
     steps: Option<u64>,
     targets: usize,
     seed: u64,
+    retrain: usize,
 }
 
 fn args() -> Result<Args> {
@@ -78,6 +88,7 @@ fn args() -> Result<Args> {
         steps: None,
         targets: 2000,
         seed: 99,
+        retrain: 0,
     };
     let mut dir = None;
     while let Some(s) = it.next() {
@@ -87,12 +98,13 @@ fn args() -> Result<Args> {
             "--steps" => a.steps = Some(val("--steps")?.parse()?),
             "--targets" => a.targets = val("--targets")?.parse()?,
             "--seed" => a.seed = val("--seed")?.parse()?,
+            "--retrain" => a.retrain = val("--retrain")?.parse()?,
             _ if s.starts_with("--") => bail!("unknown option {s}"),
             _ => dir = Some(PathBuf::from(s)),
         }
     }
     a.dir = dir.context(
-        "usage: network_floor OUT_DIR [--w SNAPSHOT.csv] [--steps T] [--targets N] [--seed S]",
+        "usage: network_floor OUT_DIR [--w SNAPSHOT.csv] [--steps T] [--targets N] [--seed S] [--retrain K]",
     )?;
     Ok(a)
 }
@@ -174,8 +186,6 @@ fn main() -> Result<()> {
     );
 
     // The true outputs at every unit whose w the true cameras see on the arm.
-    // Per unit: true theta, true A (row-major), and the lamp position the cameras see at w.
-    type Truth = ([f64; 3], [f64; 12], Point3<f64>);
     let mut truth: Vec<Option<Truth>> = Vec::new();
     for r in &state.units {
         let w = Vector4::from(r.w);
@@ -234,6 +244,20 @@ fn main() -> Result<()> {
         {
             qs.push(q);
         }
+    }
+    if a.retrain > 0 {
+        let start = truth_outputs(&a, &truth);
+        let net = retrain(
+            &state,
+            &start,
+            &model,
+            &cams,
+            &checker,
+            &scenario,
+            a.retrain,
+            a.seed + 1,
+        )?;
+        nets.push(("retrained", net));
     }
     let mut worst_input = Vec::new();
     for quant in [true, false] {
@@ -323,4 +347,84 @@ fn main() -> Result<()> {
         mean(&rest.iter().map(|w| nearest(&w.1)).collect::<Vec<_>>()),
     );
     Ok(())
+}
+
+/// With `--w`, retraining starts from the true outputs (the trained ones belong to other `w`).
+fn truth_outputs(a: &Args, truth: &[Option<Truth>]) -> Vec<Option<([f64; 3], [f64; 12])>> {
+    truth
+        .iter()
+        .map(|t| {
+            if a.w.is_some() {
+                t.map(|t| (t.0, t.1))
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
+/// Train the outputs `k` more trials with (9)-(10) on frozen reference vectors (`ε = 0`),
+/// `ε'`, `λ'`, `λ_mix` held at their values at the state's `t`.
+#[allow(clippy::too_many_arguments)]
+fn retrain(
+    state: &LearnerState,
+    start: &[Option<([f64; 3], [f64; 12])>],
+    model: &ArmModel,
+    cams: &StereoCameras,
+    checker: &SafetyChecker,
+    scenario: &Scenario,
+    k: usize,
+    seed: u64,
+) -> Result<Box<dyn Learner>> {
+    let mut s = state.clone();
+    for (r, t) in s.units.iter_mut().zip(start) {
+        if let Some((q, m)) = t {
+            r.theta = *q;
+            r.a = *m;
+        }
+    }
+    let p = learn::from_state(s.clone())?.params();
+    let learn::LearnerConfig::NeuralGas(c) = &mut s.config else {
+        bail!("--retrain supports the neural gas only");
+    };
+    c.eps = learn::Schedule::new(0.0, 0.0);
+    c.eps_prime = learn::Schedule::new(p.eps_prime, p.eps_prime);
+    c.lambda = learn::Schedule::new(p.width, p.width);
+    c.lambda_prime = learn::Schedule::new(p.width_prime, p.width_prime);
+    c.lambda_mix = learn::Schedule::new(p.width_mix, p.width_mix);
+    c.scale_lambda_with_n = false;
+    let mut net = learn::from_state(s)?;
+    println!(
+        "retraining {k} trials: eps = 0, eps' = {:.3}, lambda' = {:.3}, lambda_mix = {:.3}",
+        p.eps_prime, p.width_prime, p.width_mix
+    );
+    let r = scenario.sampler.joint_ranges;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let see = |q: &Vector3<f64>| cams.project_stereo(&model.lamp_position(q)).map(quantise);
+    let mut done = 0;
+    while done < k {
+        let q = Vector3::from_fn(|j, _| rng.random_range(r[j][0]..r[j][1]));
+        if !(checker.workspace().contains(&model.lamp_position(&q))
+            && checker.check_pose(model, &q).is_ok())
+        {
+            continue;
+        }
+        let Some(u) = see(&q) else { continue };
+        let rec = net.recall(&u)?;
+        let theta0 = net.coarse(&rec);
+        let Some(v0) = see(&theta0) else { continue };
+        let theta1 = net.fine(&rec, &theta0, &v0)?;
+        let Some(v1) = see(&theta1) else { continue };
+        net.learn(
+            &rec,
+            &learn::TrialData {
+                theta0,
+                v0,
+                theta1,
+                v1,
+            },
+        )?;
+        done += 1;
+    }
+    Ok(net)
 }

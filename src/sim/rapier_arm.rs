@@ -11,8 +11,8 @@
 use crate::rig::{MoveReport, Rig, RigError, verify_fresh};
 use crate::robot::trajectory::CONTROL_CYCLE;
 use crate::robot::{
-    ArmModel, GeometryChange, JOINT_NAMES, Joints, LAMP_LINK, LINK_NAMES, MotionLimits,
-    RobotError, Segment,
+    ArmModel, GeometryChange, JOINT_NAMES, Joints, LAMP_LINK, LINK_NAMES, MotionLimits, RobotError,
+    Segment,
 };
 use crate::safety::{CheckedMotion, SafetyChecker};
 use nalgebra::{Isometry3, Point3};
@@ -449,7 +449,6 @@ impl RapierArm {
         self.configure_motors();
     }
 }
-
 
 impl Rig for RapierArm {
     fn name(&self) -> &'static str {
