@@ -271,6 +271,83 @@ fn brighter_reflex_is_rejected_not_reported_as_the_lamp() {
 }
 
 #[test]
+fn masking_reflexes_finds_the_lamp_beside_a_saturated_or_brighter_reflex() {
+    let model = ArmModel::puma562().unwrap();
+    let q = rest_pose();
+    let lamp = model.lamp_position(&q);
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let mut config = StereoConfig::default();
+    config.detector.mask_reflexes = true;
+    let mut masked = StereoCameras::new(config).unwrap();
+    let mut paper = cams();
+    let clean = paper
+        .observe_camera(1, &model, &q, &lamp, &mut rng)
+        .unwrap();
+    let peak = paper.lamp_peak(1, &lamp).unwrap();
+    let at = paper.project(1, &lamp).unwrap() + Vector2::new(-80.0, 40.0);
+
+    // 1. A saturating glint 80 px away: it joins the lamp's saturated core in the brightest
+    //    set. The paper's detector fails; the masking one reports the lamp where it was.
+    for c in [&mut paper, &mut masked] {
+        c.add_reflex(1, at, 2.0 * peak).unwrap();
+    }
+    for _ in 0..10 {
+        assert!(matches!(
+            paper.observe_camera(1, &model, &q, &lamp, &mut rng),
+            Err(DetectError::SpuriousReflex { camera: 1, .. })
+        ));
+        let d = masked
+            .observe_camera(1, &model, &q, &lamp, &mut rng)
+            .unwrap();
+        assert_eq!(d.position, clean.position, "{d:?}");
+        assert_eq!(d.brightness, 255);
+        assert!(d.on_off_response.unwrap() >= 50.0);
+    }
+
+    // 2. The lamp dimmed below saturation and an unsaturated lamp-sized reflex brighter than it:
+    //    the reflex is the brightest set and passes the shape test, the on/off test exposes it;
+    //    masked, the reflex is masked and what is left is the dimmed lamp: found, or, as an
+    //    unsaturated lamp's brightest set is mostly a single pixel (sensor noise), reported
+    //    ambiguous, as the paper's detector reports it without any reflex. Never the reflex.
+    for c in [&mut paper, &mut masked] {
+        c.clear_reflexes();
+        c.set_lamp_dimming(0.2).unwrap();
+        c.add_reflex_spot(
+            1,
+            Reflex {
+                position: [at.x, at.y],
+                intensity: 210.0,
+                sigma_px: 0.8,
+            },
+        )
+        .unwrap();
+    }
+    let exact = paper.project(1, &lamp).unwrap();
+    for _ in 0..20 {
+        assert!(matches!(
+            paper.observe_camera(1, &model, &q, &lamp, &mut rng),
+            Err(DetectError::SpuriousReflex { camera: 1, .. })
+        ));
+        match masked.observe_camera(1, &model, &q, &lamp, &mut rng) {
+            Ok(d) => {
+                assert!((d.position - exact).amax() <= 1.0, "{d:?} vs {exact}");
+                assert!(d.brightness < 255 && d.on_off_response.unwrap() >= 50.0);
+            }
+            Err(DetectError::Ambiguous { camera: 1, .. }) => {}
+            other => panic!("expected the lamp or an ambiguous image, got {other:?}"),
+        }
+    }
+
+    // 3. No lamp to speak of (dimmed to nothing): nothing responds, the reflex is still
+    //    reported as what it is.
+    masked.set_lamp_dimming(0.0).unwrap();
+    assert!(matches!(
+        masked.observe_camera(1, &model, &q, &lamp, &mut rng),
+        Err(DetectError::SpuriousReflex { camera: 1, .. })
+    ));
+}
+
+#[test]
 fn forearm_hiding_the_lamp_is_not_visible_in_that_camera() {
     let model = ArmModel::puma562().unwrap();
     let cams = cams();

@@ -412,4 +412,17 @@ fn disturbance_events_act_on_the_trials_they_cover() {
             .all(|l| l.contains("on/off")),
         "rejected by the on/off test"
     );
+    // With the detector's reflex masking (beyond the paper) the lamp is found beside the
+    // saturating reflex: those trials run.
+    let text = std::fs::read_to_string(out.join("scenario.toml")).unwrap();
+    let masked = scenario(&text.replace("mask_reflexes = false", "mask_reflexes = true"));
+    assert!(masked.cameras.detector.mask_reflexes);
+    let out = tmp("disturb-masked");
+    run(&masked, &out);
+    let t = Trials::read(&out.join("trials.csv")).unwrap();
+    let late: Vec<_> = t.rows.iter().filter(|r| r.trial >= 50).collect();
+    assert_eq!(late.len(), 11);
+    for r in late {
+        assert_ne!(r.status, "target_not_seen", "trial {}", r.trial);
+    }
 }

@@ -209,6 +209,12 @@ pub struct DetectorConfig {
     /// Always verify the on/off response, not only in dubious cases (costs a second frame per
     /// camera). Default false, as in the paper.
     pub always_check_on_off: bool,
+    /// Beyond the paper: when the on/off test or the shape test fails in a dubious case, look
+    /// again among the pixels that respond to turning the lamp off (on-off difference at least
+    /// `min_on_off_difference`): their brightest set is taken as `Pi_max` and tested for shape.
+    /// A reflex, which stays as bright with the lamp off, is so masked instead of making the
+    /// detection fail. Default false (the paper's detector reports the failure).
+    pub mask_reflexes: bool,
 }
 
 impl Default for DetectorConfig {
@@ -220,6 +226,7 @@ impl Default for DetectorConfig {
             min_on_off_difference: 50.0,
             dubious_below: 255,
             always_check_on_off: false,
+            mask_reflexes: false,
         }
     }
 }

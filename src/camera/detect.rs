@@ -17,6 +17,12 @@
 //! means the brightest thing is not the lamp ([`DetectError::SpuriousReflex`]); a sufficient
 //! response with a failed shape test means the lamp is there but its image is not a clean spot
 //! ([`DetectError::Ambiguous`]); otherwise the lamp.
+//!
+//! With [`DetectorConfig::mask_reflexes`] (beyond the paper, off by default) a dubious case that
+//! would fail is looked at once more: `Pi_max` becomes the brightest set among the pixels whose
+//! level drops by at least `min_on_off_difference` when the lamp is turned off, and the shape
+//! tests decide. A reflex as bright as the lamp (both saturated, one brightest set too large) or
+//! brighter than a dimmed lamp is then masked, and the lamp is reported where it is.
 
 use super::config::DetectorConfig;
 use super::frame::Frame;
@@ -199,6 +205,9 @@ impl Detector {
             }
         }
         let response = beta_on as f64 - beta_off as f64;
+        if c.mask_reflexes && (response < c.min_on_off_difference || !shape_ok) {
+            return self.detect_responding(camera, on, &off, beta_on, response, position);
+        }
         if response < c.min_on_off_difference {
             return Err(DetectError::SpuriousReflex {
                 camera,
@@ -216,5 +225,77 @@ impl Detector {
         }
         detection.on_off_response = Some(response);
         Ok(detection)
+    }
+
+    /// The second look of [`DetectorConfig::mask_reflexes`]: `Pi_max` among the pixels that
+    /// respond to the lamp being turned off. `beta_on`, `response` and `position` are those of
+    /// the first look, reported if no pixel responds.
+    fn detect_responding(
+        &self,
+        camera: usize,
+        on: &[Frame],
+        off: &[Frame],
+        beta_on: u8,
+        response: f64,
+        position: Vector2<f64>,
+    ) -> Result<Detection, DetectError> {
+        let c = &self.config;
+        // (x, y, on level, off level) of every responding pixel.
+        let mut responding = Vec::new();
+        for f in on {
+            for (k, &v) in f.data.iter().enumerate() {
+                let x = f.x0 + k as u32 % f.width;
+                let y = f.y0 + k as u32 / f.width;
+                let o =
+                    off.iter()
+                        .find_map(|o| o.get(x, y))
+                        .ok_or_else(|| DetectError::BadFrame {
+                            camera,
+                            problem: format!("lamp-off frame does not cover pixel ({x}, {y})"),
+                        })?;
+                if v as f64 - o as f64 >= c.min_on_off_difference {
+                    responding.push((x, y, v, o));
+                }
+            }
+        }
+        let Some(beta) = responding.iter().map(|p| p.2).max() else {
+            return Err(DetectError::SpuriousReflex {
+                camera,
+                brightness: beta_on,
+                response,
+                position: [position.x, position.y],
+            });
+        };
+        let (mut n, mut x_min, mut y_min, mut x_max, mut y_max) =
+            (0usize, u32::MAX, u32::MAX, 0u32, 0u32);
+        let mut beta_off = 0u8;
+        for &(x, y, _, o) in responding.iter().filter(|p| p.2 == beta) {
+            n += 1;
+            x_min = x_min.min(x);
+            x_max = x_max.max(x);
+            y_min = y_min.min(y);
+            y_max = y_max.max(y);
+            beta_off = beta_off.max(o);
+        }
+        let area = (x_max - x_min + 1) as f64 * (y_max - y_min + 1) as f64;
+        let covering = n as f64 / area;
+        if !(n >= c.min_set_size && n <= c.max_set_size && covering >= c.min_covering) {
+            return Err(DetectError::Ambiguous {
+                camera,
+                set_size: n,
+                covering,
+            });
+        }
+        Ok(Detection {
+            position: Vector2::new(
+                0.5 * (x_min as f64 + x_max as f64),
+                0.5 * (y_min as f64 + y_max as f64),
+            ),
+            brightness: beta,
+            set_size: n,
+            rect: [x_min, y_min, x_max, y_max],
+            covering,
+            on_off_response: Some(beta as f64 - beta_off as f64),
+        })
     }
 }
