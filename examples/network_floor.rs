@@ -27,6 +27,11 @@
 //! safety check): how far the learning rules get on this partition, given all the time they
 //! want. Neural gas only.
 //!
+//! The camera floor of one fine move: from a pose `d` mm off the target in a random direction,
+//! one move (18) with the true image Jacobian of that pose, observations rounded to 0.5 px. The
+//! result carries the rounding of `u_target` and that of `v0`, two independent errors, where the
+//! oracle's coarse move (which lands in the target's own rounding cell) carries one.
+//!
 //! It also prints how the units' lamp positions spread over the workspace against the targets'
 //! (distance from the shoulder, and depth `x` towards the cameras), and where the worst targets
 //! lie relative to the nearest unit.
@@ -300,6 +305,36 @@ fn main() -> Result<()> {
             );
         }
     }
+
+    // The camera floor of one fine move, from d mm off.
+    let mut dir_rng = ChaCha8Rng::seed_from_u64(a.seed + 2);
+    let mut floor = String::new();
+    for d_mm in [2.0, 5.0, 15.0, 30.0] {
+        let mut e = Vec::new();
+        for q in &qs {
+            let p = model.lamp_position(q);
+            let dir = Vector3::from_fn(|_, _| dir_rng.random_range(-1.0..1.0));
+            let Some(dir) = dir.try_normalize(1e-9) else {
+                continue;
+            };
+            let Some(q0) = model.inverse_position(&(p + dir * d_mm * 1e-3), q) else {
+                continue;
+            };
+            let see = |q: &Vector3<f64>| cams.project_stereo(&model.lamp_position(q)).map(quantise);
+            let (Some(u), Some(v0), Some(j)) =
+                (see(q), see(&q0), image_jacobian(&model, &cams, &q0))
+            else {
+                continue;
+            };
+            let Some(pinv) = (j.transpose() * j).try_inverse().map(|m| m * j.transpose()) else {
+                continue;
+            };
+            let q1 = q0 + pinv * (u - v0);
+            e.push((model.lamp_position(&q1) - p).norm() * 1e3);
+        }
+        floor += &format!("  from {d_mm:4.1} mm off: {}\n", stats(&mut e));
+    }
+    println!("one fine move with the true Jacobian, observations rounded to 0.5 px:\n{floor}");
 
     // Where the units are against where the targets are.
     let centre = Point3::from(scenario.safety.workspace.centre);
