@@ -126,6 +126,66 @@ pub struct Detector {
     pub config: DetectorConfig,
 }
 
+/// A set of pixels and its enclosing rectangle: `Pi_max` and `Pi_rect` of section III-B.
+#[derive(Debug, Clone, Copy)]
+struct PixelSet {
+    n: usize,
+    x_min: u32,
+    y_min: u32,
+    x_max: u32,
+    y_max: u32,
+}
+
+impl PixelSet {
+    fn new() -> Self {
+        PixelSet {
+            n: 0,
+            x_min: u32::MAX,
+            y_min: u32::MAX,
+            x_max: 0,
+            y_max: 0,
+        }
+    }
+
+    fn add(&mut self, x: u32, y: u32) {
+        self.n += 1;
+        self.x_min = self.x_min.min(x);
+        self.x_max = self.x_max.max(x);
+        self.y_min = self.y_min.min(y);
+        self.y_max = self.y_max.max(y);
+    }
+
+    /// `|Pi_max| / |Pi_rect|`.
+    fn covering(&self) -> f64 {
+        let area = (self.x_max - self.x_min + 1) as f64 * (self.y_max - self.y_min + 1) as f64;
+        self.n as f64 / area
+    }
+
+    /// The centre of `Pi_rect`, on the 0.5-pixel grid.
+    fn centre(&self) -> Vector2<f64> {
+        Vector2::new(
+            0.5 * (self.x_min as f64 + self.x_max as f64),
+            0.5 * (self.y_min as f64 + self.y_max as f64),
+        )
+    }
+
+    /// The consistency tests: size of the set and covering ratio.
+    fn shape_ok(&self, c: &DetectorConfig) -> bool {
+        self.n >= c.min_set_size && self.n <= c.max_set_size && self.covering() >= c.min_covering
+    }
+
+    fn detection(&self, brightness: u8, on_off_response: Option<f64>) -> Detection {
+        Detection {
+            position: self.centre(),
+            brightness,
+            set_size: self.n,
+            rect: [self.x_min, self.y_min, self.x_max, self.y_max],
+            covering: self.covering(),
+            on_off_response,
+        }
+    }
+}
+
 fn max_level(frames: &[Frame]) -> Option<u8> {
     frames.iter().flat_map(|f| f.data.iter().copied()).max()
 }
@@ -155,38 +215,18 @@ impl Detector {
         }
         let beta_on = max_level(on).ok_or_else(|| bad("no pixels".into()))?;
         // Pi_max and its enclosing rectangle.
-        let (mut n, mut x_min, mut y_min, mut x_max, mut y_max) =
-            (0usize, u32::MAX, u32::MAX, 0u32, 0u32);
+        let mut set = PixelSet::new();
         for f in on {
             for (k, _) in f.data.iter().enumerate().filter(|(_, v)| **v == beta_on) {
-                let x = f.x0 + k as u32 % f.width;
-                let y = f.y0 + k as u32 / f.width;
-                n += 1;
-                x_min = x_min.min(x);
-                x_max = x_max.max(x);
-                y_min = y_min.min(y);
-                y_max = y_max.max(y);
+                set.add(f.x0 + k as u32 % f.width, f.y0 + k as u32 / f.width);
             }
         }
-        let area = (x_max - x_min + 1) as f64 * (y_max - y_min + 1) as f64;
-        let covering = n as f64 / area;
-        let position = Vector2::new(
-            0.5 * (x_min as f64 + x_max as f64),
-            0.5 * (y_min as f64 + y_max as f64),
-        );
+        let position = set.centre();
         let c = &self.config;
-        let shape_ok = n >= c.min_set_size && n <= c.max_set_size && covering >= c.min_covering;
+        let shape_ok = set.shape_ok(c);
         let dubious = !shape_ok || beta_on < c.dubious_below || c.always_check_on_off;
-        let mut detection = Detection {
-            position,
-            brightness: beta_on,
-            set_size: n,
-            rect: [x_min, y_min, x_max, y_max],
-            covering,
-            on_off_response: None,
-        };
         if !dubious {
-            return Ok(detection);
+            return Ok(set.detection(beta_on, None));
         }
         let off = off().map_err(|e| bad(format!("lamp-off frame: {e}")))?;
         if off.iter().any(|f| !f.is_consistent()) {
@@ -219,12 +259,11 @@ impl Detector {
         if !shape_ok {
             return Err(DetectError::Ambiguous {
                 camera,
-                set_size: n,
-                covering,
+                set_size: set.n,
+                covering: set.covering(),
             });
         }
-        detection.on_off_response = Some(response);
-        Ok(detection)
+        Ok(set.detection(beta_on, Some(response)))
     }
 
     /// The second look of [`DetectorConfig::mask_reflexes`]: `Pi_max` among the pixels that
@@ -266,36 +305,19 @@ impl Detector {
                 position: [position.x, position.y],
             });
         };
-        let (mut n, mut x_min, mut y_min, mut x_max, mut y_max) =
-            (0usize, u32::MAX, u32::MAX, 0u32, 0u32);
+        let mut set = PixelSet::new();
         let mut beta_off = 0u8;
         for &(x, y, _, o) in responding.iter().filter(|p| p.2 == beta) {
-            n += 1;
-            x_min = x_min.min(x);
-            x_max = x_max.max(x);
-            y_min = y_min.min(y);
-            y_max = y_max.max(y);
+            set.add(x, y);
             beta_off = beta_off.max(o);
         }
-        let area = (x_max - x_min + 1) as f64 * (y_max - y_min + 1) as f64;
-        let covering = n as f64 / area;
-        if !(n >= c.min_set_size && n <= c.max_set_size && covering >= c.min_covering) {
+        if !set.shape_ok(c) {
             return Err(DetectError::Ambiguous {
                 camera,
-                set_size: n,
-                covering,
+                set_size: set.n,
+                covering: set.covering(),
             });
         }
-        Ok(Detection {
-            position: Vector2::new(
-                0.5 * (x_min as f64 + x_max as f64),
-                0.5 * (y_min as f64 + y_max as f64),
-            ),
-            brightness: beta,
-            set_size: n,
-            rect: [x_min, y_min, x_max, y_max],
-            covering,
-            on_off_response: Some(beta as f64 - beta_off as f64),
-        })
+        Ok(set.detection(beta, Some(beta as f64 - beta_off as f64)))
     }
 }
