@@ -11,7 +11,8 @@
 //! replaces the reference vectors by those of a snapshot (`network/tNNNNN.csv`; then only the
 //! true outputs are evaluated, the trained ones belong to other `w`) and `--steps`
 //! sets the step count `t` (it selects `λ_mix(t)` of (17) for the averaged output); the arm
-//! carries the scenario's segment changes with `at_trial <= t`.
+//! carries the scenario's segment changes with `at_trial <=` that `t`, or without `--steps`
+//! the run's `trials_done` (`summary.json`).
 //!
 //! On `N` fresh targets (kinematic arm, exact projection rounded to the detector's 0.5-pixel
 //! steps, and once unrounded) it evaluates, with the network's `w`, four sets of outputs: the
@@ -164,6 +165,13 @@ fn main() -> Result<()> {
             u.w = w;
         }
     }
+    // The trial the network stands at, for the segment events: --steps, else the run's
+    // trials_done (failed trials do not learn, so the state's t can be lower).
+    let trials_done = std::fs::read(a.dir.join("summary.json"))
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .and_then(|v| v["trials_done"].as_u64());
+    let at_trial_now = a.steps.or(trials_done).unwrap_or(state.steps);
     if let Some(t) = a.steps {
         state.steps = t;
     }
@@ -174,7 +182,7 @@ fn main() -> Result<()> {
             segment,
             delta_mm,
         } = e
-            && *at_trial as u64 <= state.steps
+            && *at_trial as u64 <= at_trial_now
         {
             model.change_segment(*segment, delta_mm * 1e-3)?;
         }
