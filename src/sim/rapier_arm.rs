@@ -64,6 +64,12 @@ impl Default for ServoConfig {
 }
 
 impl ServoConfig {
+    /// The motor damping of joint `k` (0-2, N m s/rad): `damping_ratio` times the critical
+    /// damping `2 sqrt(stiffness inertia)` of that joint's servo.
+    pub fn damping(&self, k: usize) -> f64 {
+        2.0 * self.damping_ratio * (self.stiffness[k] * self.inertia[k]).sqrt()
+    }
+
     /// Check the configuration; the error names the key.
     pub fn validate(&self) -> Result<(), String> {
         let pos = |name: &str, v: f64| {
@@ -283,7 +289,7 @@ impl RapierArm {
             .expect("multibody");
         for k in 0..3 {
             let link = mb.link_mut(self.joint_links[k]).expect("link");
-            let d = 2.0 * s.damping_ratio * (s.stiffness[k] * s.inertia[k]).sqrt();
+            let d = s.damping(k);
             link.joint
                 .data
                 .set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
@@ -356,7 +362,7 @@ impl RapierArm {
                 .expect("multibody");
             for k in 0..3 {
                 let link = mb.link_mut(self.joint_links[k]).expect("link");
-                let d = 2.0 * s.damping_ratio * (s.stiffness[k] * s.inertia[k]).sqrt();
+                let d = s.damping(k);
                 link.joint.data.set_motor_position(
                     JointAxis::AngX,
                     target[k] as f32,
