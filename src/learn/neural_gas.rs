@@ -7,8 +7,8 @@ use super::state::LearnerState;
 use super::unit::{Mix, OutputStep, Unit, Units};
 use super::weights::{Decay, rank_count};
 use super::{
-    JacobianUpdate, LearnError, LearnOutcome, Learner, Recall, StepParams, TrialData, check_finite,
-    check_recall, check_trial,
+    LearnError, LearnOutcome, Learner, Recall, StepParams, TrialData, check_finite, check_recall,
+    check_trial,
 };
 use nalgebra::Vector4;
 use rand::SeedableRng;
@@ -205,19 +205,7 @@ impl Learner for NeuralGas {
             input_updates += 1;
         }
 
-        let outcome = LearnOutcome {
-            step: self.steps,
-            params: p,
-            winner,
-            dv_norm: out.dv_norm,
-            jacobian: if out.update_a {
-                JacobianUpdate::Applied
-            } else {
-                JacobianUpdate::SkippedSmallDv
-            },
-            input_updates,
-            output_updates,
-        };
+        let outcome = out.outcome(self.steps, p, winner, input_updates, output_updates);
         self.steps += 1;
         self.step = StepCache::new(
             self.config.params_at(self.steps),

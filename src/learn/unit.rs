@@ -1,7 +1,7 @@
 //! Local-linear-map units (eq. 1) and the per-unit update kernels shared by both algorithms.
 
-use super::TrialData;
 use super::config::InitRanges;
+use super::{JacobianUpdate, LearnOutcome, StepParams, TrialData};
 use nalgebra::{Matrix3x4, Vector3, Vector4};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -170,6 +170,30 @@ pub(crate) struct OutputStep {
 }
 
 impl OutputStep {
+    /// What a learning step with this output step did, for [`LearnOutcome`].
+    pub fn outcome(
+        &self,
+        step: u64,
+        params: StepParams,
+        winner: usize,
+        input_updates: usize,
+        output_updates: usize,
+    ) -> LearnOutcome {
+        LearnOutcome {
+            step,
+            params,
+            winner,
+            dv_norm: self.dv_norm,
+            jacobian: if self.update_a {
+                JacobianUpdate::Applied
+            } else {
+                JacobianUpdate::SkippedSmallDv
+            },
+            input_updates,
+            output_updates,
+        }
+    }
+
     pub fn new(trial: &TrialData, min_dv_px: f64) -> Self {
         let dv = trial.v1 - trial.v0;
         let dv2 = dv.norm_squared();
