@@ -7,9 +7,8 @@
 //! that the fine moves rarely excite (Widrow-Hoff (9) corrects `A` only along `dv`)?
 //!
 //! `cargo run --release --example jacobian_error -- out/fig7-neural-gas/learner_state.json`
-use nalgebra::Matrix4x3;
 use visuomotor::camera::{StereoCameras, StereoConfig};
-use visuomotor::experiment::oracle::Oracle;
+use visuomotor::experiment::oracle::{self, Oracle};
 use visuomotor::learn;
 use visuomotor::robot::ArmModel;
 fn main() {
@@ -31,21 +30,9 @@ fn main() {
         if r > 0.5 {
             continue;
         } // w off the manifold
-        // true image jacobian du/dq
-        let h = 1e-6;
-        let mut j = Matrix4x3::zeros();
-        for k in 0..3 {
-            let mut a = q;
-            a[k] += h;
-            let mut b = q;
-            b[k] -= h;
-            j.set_column(
-                k,
-                &((cams.project_stereo(&model.lamp_position(&a)).unwrap()
-                    - cams.project_stereo(&model.lamp_position(&b)).unwrap())
-                    / (2.0 * h)),
-            );
-        }
+        let Some(j) = oracle::jacobian(&model, &cams, &q) else {
+            continue;
+        };
         // compare A J (should be identity 3x3)
         let aj = u.a * j;
         let e = aj - nalgebra::Matrix3::identity();

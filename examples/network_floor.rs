@@ -37,41 +37,20 @@
 //! (distance from the shoulder, and depth `x` towards the cameras), and where the worst targets
 //! lie relative to the nearest unit.
 use anyhow::{Context, Result, bail};
-use nalgebra::{Matrix4x3, Point3, Vector3, Vector4};
+use nalgebra::{Point3, Vector3, Vector4};
 use rand::RngExt;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::PathBuf;
 use visuomotor::camera::StereoCameras;
-use visuomotor::experiment::oracle::Oracle;
+use visuomotor::experiment::oracle::{self, Oracle};
 use visuomotor::learn::{self, Learner, LearnerState};
 use visuomotor::robot::ArmModel;
-use visuomotor::safety::SafetyChecker;
+use visuomotor::safety::{SafetyChecker, TargetSampler};
 use visuomotor::scenario::{Event, Scenario};
 
 fn quantise(u: Vector4<f64>) -> Vector4<f64> {
     u.map(|x| (2.0 * x).round() / 2.0)
-}
-
-fn image_jacobian(
-    model: &ArmModel,
-    cams: &StereoCameras,
-    q: &Vector3<f64>,
-) -> Option<Matrix4x3<f64>> {
-    let h = 1e-6;
-    let mut j = Matrix4x3::zeros();
-    for k in 0..3 {
-        let (mut a, mut b) = (*q, *q);
-        a[k] += h;
-        b[k] -= h;
-        j.set_column(
-            k,
-            &((cams.project_stereo(&model.lamp_position(&a))?
-                - cams.project_stereo(&model.lamp_position(&b))?)
-                / (2.0 * h)),
-        );
-    }
-    Some(j)
 }
 
 /// Per unit: true theta, true A (row-major), and the lamp position the cameras see at w.
@@ -204,7 +183,7 @@ fn main() -> Result<()> {
         let w = Vector4::from(r.w);
         let t = Oracle::inverse(&model, &cams, &w).and_then(|q| {
             let d = (cams.project_stereo(&model.lamp_position(&q))? - w).norm();
-            let j = image_jacobian(&model, &cams, &q)?;
+            let j = oracle::jacobian(&model, &cams, &q)?;
             let pinv = (j.transpose() * j).try_inverse()? * j.transpose();
             let mut m = [0.0; 12];
             for (k, x) in m.iter_mut().enumerate() {
@@ -247,17 +226,10 @@ fn main() -> Result<()> {
         nets.insert(2, ("true A", variant(false, true)?));
     }
 
-    let r = scenario.sampler.joint_ranges;
-    let mut rng = ChaCha8Rng::seed_from_u64(a.seed);
-    let mut qs = Vec::new();
-    while qs.len() < a.targets {
-        let q = Vector3::from_fn(|k, _| rng.random_range(r[k][0]..r[k][1]));
-        if checker.workspace().contains(&model.lamp_position(&q))
-            && checker.check_pose(&model, &q).is_ok()
-        {
-            qs.push(q);
-        }
-    }
+    let mut sampler = TargetSampler::new(scenario.sampler, a.seed);
+    let qs = (0..a.targets)
+        .map(|_| sampler.sample(&model, &checker))
+        .collect::<Result<Vec<_>, _>>()?;
     if a.retrain > 0 {
         let start = truth_outputs(&a, &truth);
         let net = retrain(
@@ -330,7 +302,7 @@ fn main() -> Result<()> {
             };
             let see = |q: &Vector3<f64>| cams.project_stereo(&model.lamp_position(q)).map(quantise);
             let (Some(u), Some(v0), Some(j)) =
-                (see(q), see(&q0), image_jacobian(&model, &cams, &q0))
+                (see(q), see(&q0), oracle::jacobian(&model, &cams, &q0))
             else {
                 continue;
             };
@@ -441,17 +413,11 @@ fn retrain(
         "retraining {k} trials: eps = 0, eps' = {:.3}, lambda' = {:.3}, lambda_mix = {:.3}",
         p.eps_prime, p.width_prime, p.width_mix
     );
-    let r = scenario.sampler.joint_ranges;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut sampler = TargetSampler::new(scenario.sampler, seed);
     let see = |q: &Vector3<f64>| cams.project_stereo(&model.lamp_position(q)).map(quantise);
     let mut done = 0;
     while done < k {
-        let q = Vector3::from_fn(|j, _| rng.random_range(r[j][0]..r[j][1]));
-        if !(checker.workspace().contains(&model.lamp_position(&q))
-            && checker.check_pose(model, &q).is_ok())
-        {
-            continue;
-        }
+        let q = sampler.sample(model, checker)?;
         let Some(u) = see(&q) else { continue };
         let rec = net.recall(&u)?;
         let theta0 = net.coarse(&rec);

@@ -25,7 +25,9 @@ fn image(model: &ArmModel, cams: &StereoCameras, q: &Joints) -> Option<Vector4<f
     cams.project_stereo(&model.lamp_position(q))
 }
 
-fn jacobian(model: &ArmModel, cams: &StereoCameras, q: &Joints) -> Option<Matrix4x3<f64>> {
+/// The true image Jacobian `du/dq` (pixels/rad) of the lamp at `q`, by central differences;
+/// `None` when the lamp leaves the view. Public for the diagnostics in `examples/`.
+pub fn jacobian(model: &ArmModel, cams: &StereoCameras, q: &Joints) -> Option<Matrix4x3<f64>> {
     let h = 1e-5;
     let mut j = Matrix4x3::zeros();
     for k in 0..3 {
