@@ -398,10 +398,10 @@ fn retrain(
             r.a = *m;
         }
     }
-    let p = learn::from_state(s.clone())?.params();
     let learn::LearnerConfig::NeuralGas(c) = &mut s.config else {
         bail!("--retrain supports the neural gas only");
     };
+    let p = c.params_at(s.steps);
     c.eps = learn::Schedule::new(0.0, 0.0);
     c.eps_prime = learn::Schedule::new(p.eps_prime, p.eps_prime);
     c.lambda = learn::Schedule::new(p.width, p.width);
