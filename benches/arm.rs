@@ -6,7 +6,8 @@ use std::hint::black_box;
 use visuomotor::rig::move_to;
 use visuomotor::robot::{ArmModel, Joints, MotionLimits};
 use visuomotor::safety::{SafetyChecker, SafetyConfig};
-use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig, rest_pose};
+use visuomotor::robot::rest_pose;
+use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig};
 
 fn moves(c: &mut Criterion) {
     let model = ArmModel::puma562().unwrap();

@@ -16,11 +16,7 @@ fn once(scn: &Scenario) -> f64 {
     let s = experiment::run(
         scn,
         &out,
-        RunControl {
-            stop: &stop,
-            progress: &mut |_, _| {},
-            observer: None,
-        },
+        RunControl::new(&stop),
     )
     .unwrap();
     let dt = t0.elapsed().as_secs_f64();

@@ -6,7 +6,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use visuomotor::robot::{ArmModel, Joints};
 use visuomotor::safety::{SafetyChecker, SafetyConfig};
-use visuomotor::sim::rest_pose;
+use visuomotor::robot::rest_pose;
 
 fn deg(a: f64, b: f64, c: f64) -> Joints {
     Joints::new(a.to_radians(), b.to_radians(), c.to_radians())

@@ -16,4 +16,5 @@ pub mod robot;
 pub mod safety;
 pub mod scenario;
 pub mod sim;
+pub mod validate;
 pub mod viz;

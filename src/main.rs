@@ -7,10 +7,10 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use visuomotor::experiment::{self, RunControl};
 use visuomotor::rig::{Rig, move_to};
-use visuomotor::robot::{ArmModel, Joints, MotionLimits};
+use visuomotor::robot::{ArmModel, Joints, MotionLimits, rest_pose};
 use visuomotor::safety::{SafetyChecker, SafetyConfig};
 use visuomotor::scenario::{Scenario, ScenarioError};
-use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig, rest_pose};
+use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig};
 
 #[derive(Parser)]
 #[command(
@@ -371,18 +371,17 @@ fn run_scenario(
                 );
                 let mut viz = open_viz(rerun.as_ref(), &dir, &run.name, label)?;
                 let mut p2 = Progress::new(run.trials, "oracle", quiet || !single);
-                let (summary, oracle) = experiment::run_with_oracle(
-                    run,
-                    &dir,
-                    RunControl {
-                        stop: &STOP,
-                        progress: &mut |r, a| progress.update(r, a),
-                        observer: viz
-                            .as_mut()
-                            .map(|v| v as &mut dyn visuomotor::viz::TrialObserver),
-                    },
-                    &mut |r, a| p2.update(r, a),
-                )
+                let mut show = experiment::OnTrial(|r: &experiment::TrialRecord, a: &_| {
+                    progress.update(r, a)
+                });
+                let mut control = RunControl::new(&STOP).observe(&mut show);
+                if let Some(v) = viz.as_mut() {
+                    control = control.observe(v);
+                }
+                let mut show_oracle =
+                    experiment::OnTrial(|r: &experiment::TrialRecord, a: &_| p2.update(r, a));
+                let (summary, oracle) =
+                    experiment::run_with_oracle(run, &dir, control, vec![&mut show_oracle])
                 .with_context(|| {
                     format!(
                         "run {}",

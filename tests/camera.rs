@@ -7,7 +7,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use visuomotor::camera::*;
 use visuomotor::robot::{ArmModel, Joints};
-use visuomotor::sim::rest_pose;
+use visuomotor::robot::rest_pose;
 
 const SHOULDER: Point3<f64> = Point3::new(0.0, 0.0, 0.6718);
 

@@ -3,7 +3,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
-use visuomotor::experiment::{self, RunControl};
+use visuomotor::experiment::output::Averages;
+use visuomotor::experiment::{self, OnTrial, RunControl, TrialRecord};
 use visuomotor::report::Trials;
 use visuomotor::scenario::{RigKind, Scenario};
 
@@ -27,11 +28,7 @@ fn run(scn: &Scenario, out: &Path) -> experiment::RunSummary {
     experiment::run(
         scn,
         out,
-        RunControl {
-            stop: &stop,
-            progress: &mut |_, _| {},
-            observer: None,
-        },
+        RunControl::new(&stop),
     )
     .unwrap()
 }
@@ -168,15 +165,11 @@ fn an_interrupted_run_leaves_valid_files_for_the_trials_done() {
     let s = experiment::run(
         &scn,
         &out,
-        RunControl {
-            stop: &stop,
-            progress: &mut |r, _| {
-                if r.trial == 25 {
-                    stop.store(true, Ordering::SeqCst)
-                }
-            },
-            observer: None,
-        },
+        RunControl::new(&stop).observe(&mut OnTrial(|r: &TrialRecord, _: &Averages| {
+            if r.trial == 25 {
+                stop.store(true, Ordering::SeqCst)
+            }
+        })),
     )
     .unwrap();
     assert!(s.interrupted);
@@ -312,11 +305,7 @@ fn oracle_runs_on_the_same_targets() {
         &scn,
         &out.join("oracle"),
         &mut o,
-        RunControl {
-            stop: &stop,
-            progress: &mut |_, _| {},
-            observer: None,
-        },
+        RunControl::new(&stop),
     )
     .unwrap();
     let read = |p: &Path| -> Vec<String> {

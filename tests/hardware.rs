@@ -22,7 +22,8 @@ use visuomotor::hardware::{
 use visuomotor::rig::{Rig, RigError, move_to};
 use visuomotor::robot::{ArmModel, Joints, MotionLimits};
 use visuomotor::safety::{SafetyChecker, SafetyConfig};
-use visuomotor::sim::{RapierArm, ServoConfig, rest_pose};
+use visuomotor::robot::rest_pose;
+use visuomotor::sim::{RapierArm, ServoConfig};
 
 /// Tick period of the in-process emulators (s).
 const TICK: f64 = 0.008;

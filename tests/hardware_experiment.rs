@@ -62,21 +62,13 @@ fn learning_through_the_emulator_matches_the_direct_rapier_rig() {
     let sh = experiment::run(
         &hw,
         &a,
-        RunControl {
-            stop: &stop,
-            progress: &mut |_, _| {},
-            observer: None,
-        },
+        RunControl::new(&stop),
     )
     .unwrap();
     let ss = experiment::run(
         &sim,
         &b,
-        RunControl {
-            stop: &stop,
-            progress: &mut |_, _| {},
-            observer: None,
-        },
+        RunControl::new(&stop),
     )
     .unwrap();
     let _ = emu.kill();

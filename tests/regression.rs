@@ -46,11 +46,7 @@ fn run(
     let s = experiment::run(
         &scn,
         &out,
-        RunControl {
-            stop: &stop,
-            progress: &mut |_, _| {},
-            observer: None,
-        },
+        RunControl::new(&stop),
     )
     .unwrap();
     let t = Trials::read(&out.join("trials.csv")).unwrap();
@@ -224,11 +220,7 @@ fn fig9_more_units_need_fewer_fine_moves() {
             let s = experiment::run(
                 r,
                 &out,
-                RunControl {
-                    stop: &stop,
-                    progress: &mut |_, _| {},
-                    observer: None,
-                },
+                RunControl::new(&stop),
             )
             .unwrap();
             let _ = std::fs::remove_dir_all(&out);

@@ -6,7 +6,8 @@ use rand_chacha::ChaCha8Rng;
 use visuomotor::rig::{Rig, RigError, move_to};
 use visuomotor::robot::{ArmModel, Joints, LAMP_LINK, MotionLimits, Segment, dh_wrist_and_tool};
 use visuomotor::safety::{SafetyChecker, SafetyConfig};
-use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig, rest_pose};
+use visuomotor::robot::rest_pose;
+use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig};
 
 fn rapier_arm(model: ArmModel) -> RapierArm {
     RapierArm::new(

@@ -10,7 +10,8 @@ use visuomotor::robot::{
     ArmModel, Joints, LINK_NAMES, LinkShape, MotionLimits, Primitive, Segment,
 };
 use visuomotor::safety::*;
-use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig, rest_pose};
+use visuomotor::robot::rest_pose;
+use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig};
 
 fn deg(a: f64, b: f64, c: f64) -> Joints {
     Joints::new(a.to_radians(), b.to_radians(), c.to_radians())

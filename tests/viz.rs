@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use visuomotor::experiment::{self, RunControl};
 use visuomotor::scenario::Scenario;
-use visuomotor::viz::{self, RerunTarget, TrialObserver, VizConfig};
+use visuomotor::experiment::TrialObserver;
+use visuomotor::viz::{self, RerunTarget, VizConfig};
 
 /// A short SOM run on the kinematic arm with an elongation and a camera drift.
 const SCENARIO: &str = r#"
@@ -56,9 +57,11 @@ fn run(scn: &Scenario, out: &Path, observer: Option<&mut dyn TrialObserver>) {
         out,
         RunControl {
             stop: &stop,
-            progress: &mut |_, _| {},
             // Re-borrowed: the observer's lifetime shortened to the run's.
-            observer: observer.map(|o| o as &mut dyn TrialObserver),
+            observers: observer
+                .map(|o| o as &mut dyn TrialObserver)
+                .into_iter()
+                .collect(),
         },
     )
     .unwrap();

@@ -15,16 +15,19 @@
 //! Trials whose target is not seen, or whose command the safety check rejects, are recorded with
 //! their reason and do not learn (the paper counts them, Fig. 8).
 
+mod observer;
 pub mod oracle;
 pub mod output;
+
+pub use observer::{NoObserver, OnTrial, TrialObserver};
 
 use crate::camera::StereoCameras;
 use crate::learn::{self, Learner, TrialData};
 use crate::rig::{Rig, RigError, move_to};
-use crate::robot::{ArmModel, Joints};
+use crate::robot::{ArmModel, Joints, rest_pose};
 use crate::safety::{SafetyChecker, TargetSampler};
 use crate::scenario::{Event, RigKind, Scenario};
-use crate::sim::{KinematicArm, RapierArm, rest_pose};
+use crate::sim::{KinematicArm, RapierArm};
 use nalgebra::{Isometry3, Point3, Vector2, Vector3, Vector4};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -139,7 +142,12 @@ impl Controller for LearnerController {
 
 /// Build the rig a scenario asks for, at the rest pose.
 pub fn build_rig(scn: &Scenario) -> anyhow::Result<Box<dyn Rig>> {
-    let model = ArmModel::puma562()?;
+    build_rig_with_model(scn, ArmModel::puma562()?)
+}
+
+/// Build the rig a scenario asks for around an arm model of one's own (another URDF), at the
+/// rest pose.
+pub fn build_rig_with_model(scn: &Scenario, model: ArmModel) -> anyhow::Result<Box<dyn Rig>> {
     let safety = SafetyChecker::new(scn.safety.clone());
     Ok(match scn.rig {
         RigKind::Kinematic => Box::new(KinematicArm::new(model, safety, scn.motion, rest_pose())?),
@@ -307,10 +315,25 @@ fn rig_status(stage: &str, e: &RigError) -> String {
 pub struct RunControl<'a> {
     /// Set (e.g. by Ctrl-C) to stop after the current trial; the files stay valid.
     pub stop: &'a AtomicBool,
-    /// Called after every trial with the record and the running averages.
-    pub progress: &'a mut dyn FnMut(&TrialRecord, &output::Averages),
-    /// Watches the run (e.g. the Rerun visualisation); it only reads the state it is shown.
-    pub observer: Option<&'a mut dyn crate::viz::TrialObserver>,
+    /// Watch the run (the progress display, the Rerun visualisation), in this order; they only
+    /// read the state they are shown.
+    pub observers: Vec<&'a mut dyn TrialObserver>,
+}
+
+impl<'a> RunControl<'a> {
+    /// A run that stops when `stop` is set, watched by nobody.
+    pub fn new(stop: &'a AtomicBool) -> Self {
+        RunControl {
+            stop,
+            observers: Vec::new(),
+        }
+    }
+
+    /// One more observer.
+    pub fn observe(mut self, observer: &'a mut dyn TrialObserver) -> Self {
+        self.observers.push(observer);
+        self
+    }
 }
 
 /// Run one scenario (no sweep) with the learner, writing results into `out`.
@@ -330,7 +353,7 @@ pub fn run_with_oracle(
     scn: &Scenario,
     dir: &Path,
     control: RunControl,
-    oracle_progress: &mut dyn FnMut(&TrialRecord, &output::Averages),
+    oracle_observers: Vec<&mut dyn TrialObserver>,
 ) -> anyhow::Result<(RunSummary, Option<RunSummary>)> {
     let stop = control.stop;
     let summary = run(scn, dir, control)?;
@@ -338,8 +361,7 @@ pub fn run_with_oracle(
         let mut ctrl = oracle::Oracle::new();
         let control = RunControl {
             stop,
-            progress: oracle_progress,
-            observer: None,
+            observers: oracle_observers,
         };
         Some(run_with(scn, &dir.join("oracle"), &mut ctrl, control)?)
     } else {
@@ -403,7 +425,7 @@ pub fn run_with(
     let mut cam_rng = ChaCha8Rng::seed_from_u64(stream_seed(scn.seed, Stream::Cameras));
     let rest = rest_pose();
     let mut averages = output::Averages::new(scn.fine_moves);
-    if let Some(obs) = control.observer.as_deref_mut() {
+    for obs in control.observers.iter_mut() {
         obs.on_start(scn, rig.as_ref(), &cams, ctrl.learner());
     }
 
@@ -423,7 +445,7 @@ pub fn run_with(
             {
                 rig.change_segment(*segment, delta_mm * 1e-3)?;
                 writer.event(t, &format!("segment {segment:?} {delta_mm:+} mm"), true);
-                if let Some(obs) = control.observer.as_deref_mut() {
+                for obs in control.observers.iter_mut() {
                     obs.on_event(t, &format!("segment {segment:?} {delta_mm:+} mm"));
                 }
             }
@@ -460,8 +482,7 @@ pub fn run_with(
         {
             writer.snapshot(t, net)?;
         }
-        (control.progress)(&rec, &averages);
-        if let Some(obs) = control.observer.as_deref_mut() {
+        for obs in control.observers.iter_mut() {
             obs.on_trial(&rec, &averages, rig.as_ref(), &cams, ctrl.learner());
         }
         if t % 100 == 0 {
@@ -471,7 +492,7 @@ pub fn run_with(
     if let Some(net) = ctrl.learner() {
         writer.learner_state(net)?;
     }
-    if let Some(obs) = control.observer.as_deref_mut() {
+    for obs in control.observers.iter_mut() {
         obs.on_finish(&averages);
     }
     let summary = writer.summary(&averages, rig.elapsed(), wall.elapsed().as_secs_f64())?;

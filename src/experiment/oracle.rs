@@ -12,7 +12,7 @@ use crate::camera::StereoCameras;
 use crate::learn::{LearnOutcome, TrialData};
 use crate::rig::Rig;
 use crate::robot::{ArmModel, Joints};
-use crate::sim::rest_pose;
+use crate::robot::rest_pose;
 use nalgebra::{Matrix3, Matrix4x3, Vector4};
 
 /// The oracle controller.

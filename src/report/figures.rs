@@ -69,12 +69,8 @@ fn run_one(path: &Path, dir: &Path, opts: &FigureOptions, stop: &AtomicBool) -> 
             } else {
                 dir.join(label)
             };
-            let control = RunControl {
-                stop,
-                progress: &mut |_, _| {},
-                observer: None,
-            };
-            let (s, o) = experiment::run_with_oracle(run, &d, control, &mut |_, _| {})
+            let control = RunControl::new(stop);
+            let (s, o) = experiment::run_with_oracle(run, &d, control, Vec::new())
                 .with_context(|| format!("{} {label}", scn.name))?;
             Ok((label.clone(), s, o))
         })

@@ -17,6 +17,12 @@ use std::path::{Path, PathBuf};
 /// The three commanded joint angles (rad): waist, shoulder, elbow. The wrist is held rigid.
 pub type Joints = Vector3<f64>;
 
+/// Rest pose of the arm (rad): upper arm raised 40 deg, elbow bent (elbow-up posture), lamp in
+/// front of the robot at about (0.80, -0.15, 0.53) m.
+pub fn rest_pose() -> Joints {
+    Joints::new(0.0, 40f64.to_radians(), -170f64.to_radians())
+}
+
 /// Links of the chain, in order. Index into [`LinkPoses`].
 pub const LINK_NAMES: [&str; 9] = [
     "base_link",

@@ -11,12 +11,6 @@ use crate::robot::{ArmModel, GeometryChange, Joints, MotionLimits, Segment};
 use crate::safety::{CheckedMotion, SafetyChecker};
 use nalgebra::Point3;
 
-/// Rest pose of the arm (rad): upper arm raised 40 deg, elbow bent (elbow-up posture), lamp in
-/// front of the robot at about (0.80, -0.15, 0.53) m.
-pub fn rest_pose() -> Joints {
-    Joints::new(0.0, 40f64.to_radians(), -170f64.to_radians())
-}
-
 /// The kinematic arm: the commanded angles are reached exactly. The watchdog still runs on
 /// every 20 ms setpoint of the move.
 pub struct KinematicArm {

@@ -1,7 +1,7 @@
 //! Rerun visualisation of a run: watch the network unfold (the paper's Fig. 6) and the arm move
 //! while it learns, live in the Rerun viewer or saved to an `.rrd` file for later.
 //!
-//! The experiment shows its state through the [`TrialObserver`] hook; [`Viz`] is the observer
+//! The experiment shows its state through its [`crate::experiment::TrialObserver`] hook; [`Viz`] is the observer
 //! that logs it to Rerun. It reads state, it never changes it: a run with `--rerun` gives the
 //! same `trials.csv` as one without.
 //!
@@ -28,10 +28,8 @@
 //! every 2-D position is shifted by half a pixel so that it lies on the right pixel of the
 //! image.
 
-mod observer;
 mod recorder;
 
-pub use observer::TrialObserver;
 pub use recorder::Viz;
 
 use std::path::{Path, PathBuf};

@@ -1,6 +1,7 @@
 //! The Rerun logger behind [`super::Viz`].
 
-use super::{TrialObserver, VizConfig};
+use super::VizConfig;
+use crate::experiment::TrialObserver;
 use crate::camera::{PinholeCamera, StereoCameras};
 use crate::experiment::output::Averages;
 use crate::experiment::{Stage, TrialRecord};
@@ -823,7 +824,7 @@ impl TrialObserver for Viz {
         self.rec.set_time_sequence(TIMELINE, 0);
         self.log_static_scene(rig.safety());
         self.log_cameras(cams);
-        let rest = crate::sim::rest_pose();
+        let rest = crate::robot::rest_pose();
         self.log_arm(rig.model(), &rest);
         if let Some(net) = learner {
             self.log_network(net, cams);

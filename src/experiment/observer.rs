@@ -1,8 +1,10 @@
-//! The hook through which the experiment shows its state to an observer.
+//! The hook through which the experiment shows its state to an observer (the Rerun
+//! visualisation, the CLI's progress display). The stepping module owns its hook trait, as
+//! rapier's `pipeline/event_handler.rs` does.
 
 use crate::camera::StereoCameras;
-use crate::experiment::TrialRecord;
-use crate::experiment::output::Averages;
+use super::TrialRecord;
+use super::output::Averages;
 use crate::learn::Learner;
 use crate::rig::Rig;
 use crate::scenario::Scenario;
@@ -39,4 +41,41 @@ pub trait TrialObserver {
 
     /// After the last trial (or when the run was interrupted).
     fn on_finish(&mut self, _averages: &Averages) {}
+}
+
+/// An observer that watches nothing: for runs without a display.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoObserver;
+
+impl TrialObserver for NoObserver {
+    fn on_start(&mut self, _: &Scenario, _: &dyn Rig, _: &StereoCameras, _: Option<&dyn Learner>) {}
+    fn on_trial(
+        &mut self,
+        _: &TrialRecord,
+        _: &Averages,
+        _: &dyn Rig,
+        _: &StereoCameras,
+        _: Option<&dyn Learner>,
+    ) {
+    }
+    fn on_event(&mut self, _: usize, _: &str) {}
+}
+
+/// An observer that calls a closure after every trial with the record and the running averages
+/// (a progress display, a test that stops the run at some trial).
+pub struct OnTrial<F: FnMut(&TrialRecord, &Averages)>(pub F);
+
+impl<F: FnMut(&TrialRecord, &Averages)> TrialObserver for OnTrial<F> {
+    fn on_start(&mut self, _: &Scenario, _: &dyn Rig, _: &StereoCameras, _: Option<&dyn Learner>) {}
+    fn on_trial(
+        &mut self,
+        rec: &TrialRecord,
+        averages: &Averages,
+        _: &dyn Rig,
+        _: &StereoCameras,
+        _: Option<&dyn Learner>,
+    ) {
+        (self.0)(rec, averages)
+    }
+    fn on_event(&mut self, _: usize, _: &str) {}
 }
