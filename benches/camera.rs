@@ -12,9 +12,10 @@ use std::hint::black_box;
 use std::time::Instant;
 use visuomotor::camera::{StereoCameras, StereoConfig};
 use visuomotor::robot::{ArmModel, Joints};
+use visuomotor::stats::{Rule, quantile};
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
-    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+    quantile(sorted, p, Rule::Rounded).unwrap_or(f64::NAN)
 }
 
 fn main() {

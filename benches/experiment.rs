@@ -8,6 +8,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 use visuomotor::experiment::{self, RunControl};
 use visuomotor::scenario::{RigKind, Scenario};
+use visuomotor::stats::{Rule, quantile};
 
 fn once(scn: &Scenario) -> f64 {
     let out = std::env::temp_dir().join(format!("visuomotor-bench-{}", std::process::id()));
@@ -38,7 +39,9 @@ fn main() {
     t.sort_by(f64::total_cmp);
     println!(
         "fig7 scenario, kinematic rig: median {:.3} s (min {:.3}, max {:.3}) over 5 runs",
-        t[2], t[0], t[4]
+        quantile(&t, 0.5, Rule::Rounded).unwrap_or(f64::NAN),
+        t[0],
+        t[4]
     );
     if std::env::var("VISUOMOTOR_BENCH_RAPIER").as_deref() != Ok("0") {
         scn.rig = RigKind::Rapier;

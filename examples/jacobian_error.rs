@@ -11,6 +11,7 @@ use visuomotor::camera::{StereoCameras, StereoConfig};
 use visuomotor::experiment::oracle::{self, Oracle};
 use visuomotor::learn;
 use visuomotor::robot::ArmModel;
+use visuomotor::stats::{Rule, quantile};
 fn main() {
     let path = std::env::args().nth(1).unwrap();
     let state: learn::LearnerState =
@@ -78,13 +79,12 @@ fn main() {
         "worst direction as a lamp displacement, mean |cos| with x {:.2} y {:.2} z {:.2}, camera 0 axis {:.2}, camera 1 axis {:.2}, radial from the shoulder {:.2}",
         md[0], md[1], md[2], md[3], md[4], md[5]
     );
-    ea.sort_by(f64::total_cmp);
-    et.sort_by(f64::total_cmp);
+    let q = |v: &[f64], p: f64| quantile(v, p, Rule::Rounded).unwrap_or(f64::NAN);
     println!(
         "{n} units on the manifold; |A J - I|: median {:.3} p90 {:.3}; theta error (mm at lamp): median {:.2} p90 {:.2}",
-        ea[n / 2],
-        ea[n * 9 / 10],
-        et[n / 2],
-        et[n * 9 / 10]
+        q(&ea, 0.5),
+        q(&ea, 0.9),
+        q(&et, 0.5),
+        q(&et, 0.9)
     );
 }

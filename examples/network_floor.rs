@@ -48,6 +48,7 @@ use visuomotor::learn::{self, Learner, LearnerState};
 use visuomotor::robot::ArmModel;
 use visuomotor::safety::{SafetyChecker, TargetSampler};
 use visuomotor::scenario::{Event, Scenario};
+use visuomotor::stats::{Rule, quantile};
 
 fn quantise(u: Vector4<f64>) -> Vector4<f64> {
     u.map(|x| (2.0 * x).round() / 2.0)
@@ -121,11 +122,12 @@ fn mean(v: &[f64]) -> f64 {
 
 fn stats(v: &mut [f64]) -> String {
     v.sort_by(f64::total_cmp);
+    let q = |p: f64| quantile(v, p, Rule::Rounded).unwrap_or(f64::NAN);
     format!(
         "mean {:6.2} median {:6.2} p90 {:6.2}",
         mean(v),
-        v[v.len() / 2],
-        v[v.len() * 9 / 10]
+        q(0.5),
+        q(0.9)
     )
 }
 

@@ -16,5 +16,6 @@ pub mod robot;
 pub mod safety;
 pub mod scenario;
 pub mod sim;
+pub mod stats;
 pub mod validate;
 pub mod viz;

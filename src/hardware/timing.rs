@@ -1,6 +1,7 @@
 //! Cycle timing: the controller's tick periods and the host's answer times, as median and 99th
 //! percentile.
 
+use crate::stats::{Rule, quantile};
 use serde::Serialize;
 use std::collections::VecDeque;
 
@@ -22,11 +23,11 @@ impl JitterStats {
             return None;
         }
         v.sort_by(f64::total_cmp);
-        let rank = |p: f64| v[((p * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1];
+        let rank = |p: f64| quantile(&v, p, Rule::NearestRank);
         Some(JitterStats {
             samples: v.len(),
-            median: rank(0.5),
-            p99: rank(0.99),
+            median: rank(0.5)?,
+            p99: rank(0.99)?,
             max: v[v.len() - 1],
         })
     }
