@@ -17,5 +17,6 @@ pub mod safety;
 pub mod scenario;
 pub mod sim;
 pub mod stats;
+pub mod study;
 pub mod validate;
 pub mod viz;

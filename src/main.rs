@@ -461,7 +461,7 @@ fn run(cli: Cli) -> Result<()> {
             trials,
             reuse,
         } => {
-            let opts = visuomotor::report::figures::FigureOptions {
+            let opts = visuomotor::study::FigureOptions {
                 out: out.clone(),
                 scenarios,
                 rig: rig.map(|r| match r {
@@ -473,7 +473,7 @@ fn run(cli: Cli) -> Result<()> {
             };
             let t0 = std::time::Instant::now();
             let claims =
-                visuomotor::report::figures::figures(&opts, &STOP, &mut |m| eprintln!("{m}"))?;
+                visuomotor::study::figures(&opts, &STOP, &mut |m| eprintln!("{m}"))?;
             println!("| claim | paper | measured |\n|---|---|---|");
             for (a, b, m) in claims.rows {
                 println!("| {a} | {b} | {m} |");

@@ -1,167 +1,123 @@
-//! `visuomotor figures`: run the figure scenarios, plot the paper's figures and write the
-//! paper-vs-measured report.
+//! The paper's figures as a list of definitions, each a small function that reads what it needs
+//! from the runs' results and writes its PNG and SVG; then the claims table and `report.md`.
+//!
+//! Running the scenarios is `crate::study`'s part (`study::figures`); this module only reads
+//! their results files.
 
 use super::plot::{self, Plot, Series, Style, palette};
-use super::{Trials, error_curves, network_plot, p_curves, read_edges, read_network};
-use crate::experiment::{self, RunControl, RunSummary};
-use crate::scenario::{RigKind, Scenario};
-use anyhow::{Context, Result};
-use std::fmt::Write as _;
+use super::{
+    ReportError, TestPoint, error_curves, network_plot, p_curves, read_edges, read_network,
+    test_move_plot,
+};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 
-/// Options of the figures command.
-#[derive(Debug, Clone)]
-pub struct FigureOptions {
-    /// Output folder: plots, `report.md`, and the runs under `runs/`.
-    pub out: PathBuf,
-    /// Folder with the figure scenarios.
-    pub scenarios: PathBuf,
-    /// Run every scenario on this rig instead of the one it names.
-    pub rig: Option<RigKind>,
-    /// Override the number of trials (for a quick look; the claims need 4000).
-    pub trials: Option<usize>,
-    /// Reuse runs already in `out/runs/` instead of running them again.
-    pub reuse: bool,
+pub use super::claims::{Claims, claims, write_report};
+pub use super::read_summary;
+pub use super::runs::{FIGURE_SCENARIOS, Runs};
+
+/// A figure drawn from the runs: its name (as in the paper) and the function that draws it.
+#[derive(Debug, Clone, Copy)]
+pub struct Figure {
+    pub name: &'static str,
+    pub draw: fn(&Runs) -> Result<(), ReportError>,
 }
 
-/// The figure scenarios, by file stem.
-pub const FIGURE_SCENARIOS: [&str; 6] = [
-    "fig7-neural-gas",
-    "fig10-extended-som",
-    "fig8-collective",
-    "fig8-independent",
-    "fig9-units",
-    "tight-cooperation",
+/// The figures drawn from the runs, in the order they are drawn (Fig. 5, drawn from the test
+/// move's points, comes before them: [`fig5`]).
+pub const FIGURES: [Figure; 6] = [
+    Figure {
+        name: "Fig. 7",
+        draw: fig7,
+    },
+    Figure {
+        name: "Fig. 10",
+        draw: fig10,
+    },
+    Figure {
+        name: "Fig. 6",
+        draw: fig6,
+    },
+    Figure {
+        name: "Fig. 8",
+        draw: fig8,
+    },
+    Figure {
+        name: "Fig. 9",
+        draw: fig9,
+    },
+    Figure {
+        name: "tight cooperation",
+        draw: tight_cooperation,
+    },
 ];
 
-/// Measured values next to the paper's claims.
-#[derive(Debug, Clone, Default)]
-pub struct Claims {
-    pub rows: Vec<(String, String, String)>,
+/// The window (trials) of Fig. 8's P_t(R) and of the claim on independent output learning.
+pub const FIG8_WINDOW: usize = 200;
+
+/// Fig. 5 from the test move's points: `<base>.png` and `<base>.svg`.
+pub fn fig5(base: &Path, pts: &[TestPoint]) -> Result<(), ReportError> {
+    plot::save(&test_move_plot(pts), base)
 }
 
-fn fmt(x: Option<f64>, unit: &str) -> String {
-    x.map(|v| format!("{v:.2} {unit}"))
-        .unwrap_or_else(|| "n/a".into())
+/// Draw every figure of [`FIGURES`], then the claims table, which is written to `report.md`
+/// and returned.
+pub fn from_runs(runs: &Runs) -> Result<Claims, ReportError> {
+    for f in FIGURES {
+        (f.draw)(runs)?;
+    }
+    let c = claims(runs)?;
+    write_report(runs.out(), &c)?;
+    Ok(c)
 }
 
-/// Run one figure scenario (with its oracle, if it asks for one) into `dir`.
-fn run_one(path: &Path, dir: &Path, opts: &FigureOptions, stop: &AtomicBool) -> Result<()> {
-    let mut scn = Scenario::load(path)?;
-    if let Some(r) = opts.rig {
-        scn.rig = r;
-    }
-    if let Some(t) = opts.trials {
-        scn.trials = t;
-    }
-    if opts.reuse && dir.join("done").exists() {
-        return Ok(());
-    }
-    let runs = scn.expand(path)?;
-    let single = runs.len() == 1;
-    use rayon::prelude::*;
-    let outcomes = runs
-        .par_iter()
-        .map(|(label, run)| -> Result<experiment::RunOutcome> {
-            let d = if single {
-                dir.to_path_buf()
-            } else {
-                dir.join(label)
-            };
-            let control = RunControl::new(stop);
-            let (s, o) = experiment::run_with_oracle(run, &d, control, Vec::new())
-                .with_context(|| format!("{} {label}", scn.name))?;
-            Ok((label.clone(), s, o))
+/// Error curves of the run `name` with its oracle and events, into `<out>/<name>`.
+fn error_figure(runs: &Runs, name: &str, title: &str) -> Result<(), ReportError> {
+    let run = runs.trials(name)?;
+    plot::save(
+        &error_curves(title, &run, runs.oracle(name).as_ref(), &runs.events(name)),
+        &runs.output(name),
+    )
+}
+
+/// Fig. 7: the neural gas's error curves.
+pub fn fig7(runs: &Runs) -> Result<(), ReportError> {
+    error_figure(runs, "fig7-neural-gas", "Fig. 7: neural gas, N = 300")
+}
+
+/// Fig. 10: the extended SOM's error curves.
+pub fn fig10(runs: &Runs) -> Result<(), ReportError> {
+    error_figure(runs, "fig10-extended-som", "Fig. 10: extended SOM 7x7x7")
+}
+
+/// The network snapshots `network/t<t>.csv` of a run, in name order.
+fn snapshots(dir: &Path) -> Vec<PathBuf> {
+    let mut snaps: Vec<PathBuf> = std::fs::read_dir(dir.join("network"))
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .map(|e| e.path())
+                .filter(|p| {
+                    p.file_name()
+                        .is_some_and(|n| n.to_string_lossy().starts_with('t'))
+                })
+                .collect()
         })
-        .collect::<Result<Vec<_>>>()?;
-    if !single {
-        let table = experiment::results_table(&outcomes, scn.fine_moves);
-        experiment::output::write_atomic(&dir.join("sweep.csv"), table.as_bytes())?;
-    }
-    // Marks a finished scenario for `--reuse`.
-    std::fs::write(dir.join("done"), "")?;
-    Ok(())
+        .unwrap_or_default();
+    snaps.sort();
+    snaps
 }
 
-/// Read a run's `summary.json`.
-pub fn read_summary(dir: &Path) -> Result<RunSummary> {
-    let p = dir.join("summary.json");
-    let text = std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))
-}
-
-/// Run everything and write the plots and `report.md`. Returns the claims table.
-pub fn figures(
-    opts: &FigureOptions,
-    stop: &AtomicBool,
-    log: &mut dyn FnMut(&str),
-) -> Result<Claims> {
-    let runs = opts.out.join("runs");
-    std::fs::create_dir_all(&runs)?;
-    log("fig. 5: straight test move");
-    super::testmove::figure5(&opts.out.join("fig5-test-move"))?;
-    for name in FIGURE_SCENARIOS {
-        log(&format!("running {name}"));
-        run_one(
-            &opts.scenarios.join(format!("{name}.toml")),
-            &runs.join(name),
-            opts,
-            stop,
-        )?;
-    }
-    let events = |dir: &Path| -> Vec<usize> {
-        read_summary(dir)
-            .map(|s| s.events.iter().map(|e| e.trial).collect())
-            .unwrap_or_default()
-    };
-    let oracle = |dir: &Path| Trials::read(&dir.join("oracle/trials.csv")).ok();
-
-    // Figs. 7 and 10.
-    let ng_dir = runs.join("fig7-neural-gas");
-    let som_dir = runs.join("fig10-extended-som");
-    let ng = Trials::read(&ng_dir.join("trials.csv"))?;
-    let som = Trials::read(&som_dir.join("trials.csv"))?;
-    plot::save(
-        &error_curves(
-            "Fig. 7: neural gas, N = 300",
-            &ng,
-            oracle(&ng_dir).as_ref(),
-            &events(&ng_dir),
-        ),
-        &opts.out.join("fig7-neural-gas"),
-    )?;
-    plot::save(
-        &error_curves(
-            "Fig. 10: extended SOM 7x7x7",
-            &som,
-            oracle(&som_dir).as_ref(),
-            &events(&som_dir),
-        ),
-        &opts.out.join("fig10-extended-som"),
-    )?;
-
-    // Fig. 6: the reference vectors on both camera planes.
+/// Fig. 6: the reference vectors on both camera planes, every snapshot, for the neural gas and
+/// the SOM (with its lattice).
+pub fn fig6(runs: &Runs) -> Result<(), ReportError> {
     let size = (560.0, 480.0);
-    for (dir, name, title) in [
-        (&ng_dir, "fig6-neural-gas", "neural gas"),
-        (&som_dir, "fig6-extended-som", "SOM"),
+    for (run, name, title) in [
+        ("fig7-neural-gas", "fig6-neural-gas", "neural gas"),
+        ("fig10-extended-som", "fig6-extended-som", "SOM"),
     ] {
+        let dir = runs.dir(run);
         let edges = read_edges(&dir.join("network/edges.csv"));
         let mut plots = Vec::new();
-        let mut snaps: Vec<PathBuf> = std::fs::read_dir(dir.join("network"))
-            .map(|d| {
-                d.filter_map(|e| e.ok())
-                    .map(|e| e.path())
-                    .filter(|p| {
-                        p.file_name()
-                            .is_some_and(|n| n.to_string_lossy().starts_with('t'))
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
-        snaps.sort();
-        for p in &snaps {
+        for p in &snapshots(&dir) {
             let t: usize = p
                 .file_stem()
                 .and_then(|s| s.to_string_lossy()[1..].parse().ok())
@@ -178,21 +134,22 @@ pub fn figures(
             }
         }
         if !plots.is_empty() {
-            plot::save_grid(&plots, 2, (560, 500), &opts.out.join(name))?;
+            plot::save_grid(&plots, 2, (560, 500), &runs.output(name))?;
         }
     }
+    Ok(())
+}
 
-    // Fig. 8.
-    let col_dir = runs.join("fig8-collective");
-    let ind_dir = runs.join("fig8-independent");
-    let col = Trials::read(&col_dir.join("trials.csv"))?;
-    let ind = Trials::read(&ind_dir.join("trials.csv"))?;
+/// Fig. 8: P_t(R) without (a) and with (b) collective output learning.
+pub fn fig8(runs: &Runs) -> Result<(), ReportError> {
+    let col = runs.trials("fig8-collective")?;
+    let ind = runs.trials("fig8-independent")?;
     let last = col.rows.len().max(1);
     let ts: Vec<usize> = [500, 1000, 2000, 4000]
         .into_iter()
         .filter(|&t| t <= last)
         .collect();
-    let window = 200;
+    let window = FIG8_WINDOW;
     plot::save_grid(
         &[
             p_curves(
@@ -212,34 +169,29 @@ pub fn figures(
         ],
         2,
         (700, 480),
-        &opts.out.join("fig8-collective-learning"),
-    )?;
+        &runs.output("fig8-collective-learning"),
+    )
+}
 
-    // Fig. 9: final error against N.
-    let sweep_dir = runs.join("fig9-units");
-    let mut by_n: Vec<(f64, RunSummary)> = Vec::new();
-    for e in std::fs::read_dir(&sweep_dir)?.filter_map(|e| e.ok()) {
-        if let Some(n) = e
-            .file_name()
-            .to_string_lossy()
-            .strip_prefix("units=")
-            .and_then(|v| v.parse::<f64>().ok())
-        {
-            by_n.push((n, read_summary(&e.path())?));
-        }
+/// The key of `final_error_mm` after `k` fine moves (`coarse` for 0).
+pub(super) fn final_key(k: usize) -> String {
+    if k == 0 {
+        "coarse".to_string()
+    } else {
+        format!("fine{k}")
     }
-    by_n.sort_by(|a, b| a.0.total_cmp(&b.0));
+}
+
+/// Fig. 9: the final error after the coarse move and each fine move against N.
+pub fn fig9(runs: &Runs) -> Result<(), ReportError> {
+    let by_n = runs.by_units("fig9-units")?;
     let kmax = by_n
         .first()
         .map(|(_, s)| s.final_error_mm.len())
         .unwrap_or(0);
     let mut series = Vec::new();
     for k in 0..kmax {
-        let key = if k == 0 {
-            "coarse".to_string()
-        } else {
-            format!("fine{k}")
-        };
+        let key = final_key(k);
         series.push(Series {
             label: if k == 0 {
                 "coarse".into()
@@ -271,12 +223,34 @@ pub fn figures(
             series,
             ..Default::default()
         },
-        &opts.out.join("fig9-units"),
-    )?;
+        &runs.output("fig9-units"),
+    )
+}
 
-    // Beyond the paper: tight cooperation against collective learning.
-    let tight_dir = runs.join("tight-cooperation");
-    let tight = Trials::read(&tight_dir.join("trials.csv"))?;
+/// The coarse and one-fine-move curves of a run, in one colour.
+fn two_curves(label: &str, run: &super::Trials, color: usize) -> [Series; 2] {
+    [
+        Series {
+            label: format!("{label}: coarse"),
+            points: run.moving_average(0),
+            color: palette(color),
+            style: Style::Line { width: 1 },
+        },
+        Series {
+            label: format!("{label}: 1 fine"),
+            points: run.moving_average(1),
+            color: palette(color),
+            style: Style::Line { width: 3 },
+        },
+    ]
+}
+
+/// Beyond the paper (section V): tight cooperation against collective learning.
+pub fn tight_cooperation(runs: &Runs) -> Result<(), ReportError> {
+    let col = runs.trials("fig8-collective")?;
+    let tight = runs.trials("tight-cooperation")?;
+    let mut series = Vec::from(two_curves("collective", &col, 0));
+    series.extend(two_curves("tight cooperation", &tight, 1));
     plot::save(
         &Plot {
             title:
@@ -285,190 +259,9 @@ pub fn figures(
             x_label: "trial".into(),
             y_label: "moving average of the error (mm)".into(),
             log_y: true,
-            series: vec![
-                Series {
-                    label: "collective: coarse".into(),
-                    points: col.moving_average(0),
-                    color: palette(0),
-                    style: Style::Line { width: 1 },
-                },
-                Series {
-                    label: "collective: 1 fine".into(),
-                    points: col.moving_average(1),
-                    color: palette(0),
-                    style: Style::Line { width: 3 },
-                },
-                Series {
-                    label: "tight cooperation: coarse".into(),
-                    points: tight.moving_average(0),
-                    color: palette(1),
-                    style: Style::Line { width: 1 },
-                },
-                Series {
-                    label: "tight cooperation: 1 fine".into(),
-                    points: tight.moving_average(1),
-                    color: palette(1),
-                    style: Style::Line { width: 3 },
-                },
-            ],
+            series,
             ..Default::default()
         },
-        &opts.out.join("tight-cooperation"),
-    )?;
-
-    // The claims.
-    let mut c = Claims::default();
-    let ng_s = read_summary(&ng_dir)?;
-    let som_s = read_summary(&som_dir)?;
-    let t_pre = ng_s
-        .events
-        .first()
-        .map(|e| e.trial - 1)
-        .unwrap_or(ng.rows.len());
-    let q = |tr: &Trials| {
-        tr.fine1_quantiles(t_pre, 500)
-            .map(|(m, p)| {
-                format!(
-                    " (median {m:.2}, 90% {p:.2} mm over trials {}-{t_pre})",
-                    t_pre.saturating_sub(499)
-                )
-            })
-            .unwrap_or_default()
-    };
-    c.rows.push((
-        format!("Neural gas, error after 1 fine move at trial {t_pre}"),
-        "1.3 mm".into(),
-        format!(
-            "{}{}; oracle {}",
-            fmt(ng.average_at(1, t_pre), "mm"),
-            q(&ng),
-            fmt(oracle(&ng_dir).and_then(|o| o.average_at(1, t_pre)), "mm")
-        ),
-    ));
-    c.rows.push((
-        format!("Extended SOM, error after 1 fine move at trial {t_pre}"),
-        "1.3 mm".into(),
-        format!(
-            "{}{}; oracle {}",
-            fmt(som.average_at(1, t_pre), "mm"),
-            q(&som),
-            fmt(oracle(&som_dir).and_then(|o| o.average_at(1, t_pre)), "mm")
-        ),
-    ));
-    let rec = |s: &RunSummary| {
-        s.events
-            .first()
-            .map(|e| {
-                e.recovery_trials
-                    .map(|r| format!("{r} trials"))
-                    .unwrap_or_else(|| "not within the run".into())
-            })
-            .unwrap_or_else(|| "no event".into())
-    };
-    c.rows.push((
-        "Re-adaptation after +100 mm (fine move 1 back within 10%)".into(),
-        "about 300 trials".into(),
-        format!("neural gas {}, SOM {}", rec(&ng_s), rec(&som_s)),
-    ));
-    let t_end = col.rows.len();
-    let bad = |tr: &Trials| 1.0 - tr.p_within(t_end, window, 5.0);
-    c.rows.push((
-        format!("Independent output learning: trials failed or beyond R = 5 mm at t = {t_end} (last {window} trials)"),
-        "about one in three".into(),
-        format!(
-            "independent {:.0}% (failed {:.0}%), collective {:.0}% (failed {:.0}%)",
-            100.0 * bad(&ind),
-            100.0 * ind.failure_rate(t_end, window),
-            100.0 * bad(&col),
-            100.0 * col.failure_rate(t_end, window)
-        ),
-    ));
-    let need = |s: &RunSummary, r: f64| {
-        (0..s.final_error_mm.len()).find(|&k| {
-            let key = if k == 0 {
-                "coarse".to_string()
-            } else {
-                format!("fine{k}")
-            };
-            s.final_error_mm
-                .get(&key)
-                .copied()
-                .flatten()
-                .is_some_and(|v| v <= r)
-        })
-    };
-    let fig9 = by_n
-        .iter()
-        .map(|(n, s)| {
-            format!(
-                "N={n}: {}",
-                need(s, 2.0)
-                    .map(|k| k.to_string())
-                    .unwrap_or_else(|| ">9".into())
-            )
-        })
-        .collect::<Vec<_>>()
-        .join(", ");
-    c.rows.push((
-        "More units need fewer fine moves (fine moves to reach 2 mm)".into(),
-        "fewer with more units".into(),
-        fig9,
-    ));
-    let ratio = match (som.average_at(1, t_pre), ng.average_at(1, t_pre)) {
-        (Some(a), Some(b)) => format!("SOM / neural gas = {:.2}", a / b),
-        _ => "n/a".into(),
-    };
-    c.rows.push((
-        "SOM equivalent to the neural gas".into(),
-        "equal (1.3 mm both)".into(),
-        ratio,
-    ));
-
-    let mut md = String::new();
-    let _ = writeln!(md, "# Walter & Schulten (1993): paper against measured\n");
-    let _ = writeln!(
-        md,
-        "Generated by `visuomotor figures --out {}`; the runs are in `runs/`.\n",
-        opts.out.display()
-    );
-    let _ = writeln!(md, "| claim | paper | measured |\n|---|---|---|");
-    for (a, b, m) in &c.rows {
-        let _ = writeln!(md, "| {a} | {b} | {m} |");
-    }
-    let _ = writeln!(md, "\n## Figures\n");
-    for (f, cap) in [
-        (
-            "fig5-test-move",
-            "Fig. 5: straight transversal test move, image coordinates in 0.5-pixel plateaus",
-        ),
-        (
-            "fig6-neural-gas",
-            "Fig. 6: reference vectors of the neural gas on both camera planes",
-        ),
-        (
-            "fig6-extended-som",
-            "Fig. 6 for the extended SOM, with its lattice",
-        ),
-        (
-            "fig7-neural-gas",
-            "Fig. 7: neural gas error curves (dashed: oracle)",
-        ),
-        (
-            "fig8-collective-learning",
-            "Fig. 8: P_t(R) without and with collective output learning",
-        ),
-        ("fig9-units", "Fig. 9: final error against N"),
-        (
-            "fig10-extended-som",
-            "Fig. 10: extended SOM error curves (dashed: oracle)",
-        ),
-        (
-            "tight-cooperation",
-            "Section V: tight cooperation against collective learning",
-        ),
-    ] {
-        let _ = writeln!(md, "### {cap}\n\n![{cap}]({f}.png)\n");
-    }
-    experiment::output::write_atomic(&opts.out.join("report.md"), md.as_bytes())?;
-    Ok(c)
+        &runs.output("tight-cooperation"),
+    )
 }

@@ -1,8 +1,9 @@
 //! Line and scatter plots as data ([`Plot`]), drawn with plotters into PNG and SVG alike.
 
-use anyhow::{Result, anyhow};
+use super::ReportError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use std::fmt::Display;
 use std::path::Path;
 use std::sync::Once;
 
@@ -98,16 +99,25 @@ fn ranges(p: &Plot) -> ((f64, f64), (f64, f64)) {
     (xr, yr)
 }
 
+/// A plotters error, for the plot written to `path`.
+fn plot_error(path: &Path, e: impl Display) -> ReportError {
+    ReportError::Plot {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    }
+}
+
 macro_rules! draw_chart {
-    ($area:expr, $p:expr, $xr:expr, $yspec:expr) => {{
+    ($area:expr, $p:expr, $path:expr, $xr:expr, $yspec:expr) => {{
         let p = $p;
+        let path: &Path = $path;
         let mut chart = ChartBuilder::on($area)
             .caption(&p.title, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(38)
             .y_label_area_size(58)
             .build_cartesian_2d($xr, $yspec)
-            .map_err(|e| anyhow!("plot: {e}"))?;
+            .map_err(|e| plot_error(path, e))?;
         chart
             .configure_mesh()
             .x_desc(p.x_label.as_str())
@@ -115,14 +125,14 @@ macro_rules! draw_chart {
             .label_style(("sans-serif", 13))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
-            .map_err(|e| anyhow!("plot: {e}"))?;
+            .map_err(|e| plot_error(path, e))?;
         for &((ax, ay), (bx, by)) in &p.segments {
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(ax, ay), (bx, by)],
                     RGBColor(170, 170, 170).stroke_width(1),
                 )))
-                .map_err(|e| anyhow!("plot: {e}"))?;
+                .map_err(|e| plot_error(path, e))?;
         }
         for (x, label) in &p.vlines {
             let (y0, y1) = (chart.y_range().start, chart.y_range().end);
@@ -131,7 +141,7 @@ macro_rules! draw_chart {
                     vec![(*x, y0), (*x, y1)],
                     BLACK.stroke_width(1),
                 )))
-                .map_err(|e| anyhow!("plot: {e}"))?
+                .map_err(|e| plot_error(path, e))?
                 .label(label.as_str());
         }
         for s in &p.series {
@@ -154,7 +164,7 @@ macro_rules! draw_chart {
                         .map(|(x, y)| Circle::new((x, y), size, color.filled())),
                 ),
             }
-            .map_err(|e| anyhow!("plot: {e}"))?;
+            .map_err(|e| plot_error(path, e))?;
             if !s.label.is_empty() {
                 anno.label(s.label.as_str()).legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(3))
@@ -169,28 +179,38 @@ macro_rules! draw_chart {
                 .label_font(("sans-serif", 12))
                 .position(SeriesLabelPosition::UpperRight)
                 .draw()
-                .map_err(|e| anyhow!("plot: {e}"))?;
+                .map_err(|e| plot_error(path, e))?;
         }
     }};
 }
 
-fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Plot) -> Result<()>
+/// Draw `p` into `area` of the file `path` (named in errors).
+fn draw<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Plot,
+    path: &Path,
+) -> Result<(), ReportError>
 where
     DB::ErrorType: 'static,
 {
     let ((x0, x1), (y0, y1)) = ranges(p);
     if p.log_y {
-        draw_chart!(area, p, x0..x1, (y0..y1).log_scale());
+        draw_chart!(area, p, path, x0..x1, (y0..y1).log_scale());
     } else if p.flip_y {
-        draw_chart!(area, p, x0..x1, y1..y0);
+        draw_chart!(area, p, path, x0..x1, y1..y0);
     } else {
-        draw_chart!(area, p, x0..x1, y0..y1);
+        draw_chart!(area, p, path, x0..x1, y0..y1);
     }
     Ok(())
 }
 
 /// Draw `plots` in a grid of `cols` columns into `<base>.png` and `<base>.svg`.
-pub fn save_grid(plots: &[Plot], cols: usize, cell: (u32, u32), base: &Path) -> Result<()> {
+pub fn save_grid(
+    plots: &[Plot],
+    cols: usize,
+    cell: (u32, u32),
+    base: &Path,
+) -> Result<(), ReportError> {
     register_font();
     let cols = cols.max(1);
     let rows = plots.len().div_ceil(cols);
@@ -199,26 +219,24 @@ pub fn save_grid(plots: &[Plot], cols: usize, cell: (u32, u32), base: &Path) -> 
     let svg = base.with_extension("svg");
     {
         let root = BitMapBackend::new(&png, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow!("plot: {e}"))?;
+        root.fill(&WHITE).map_err(|e| plot_error(&png, e))?;
         for (area, p) in root.split_evenly((rows, cols)).iter().zip(plots) {
-            draw(area, p)?;
+            draw(area, p, &png)?;
         }
-        root.present()
-            .map_err(|e| anyhow!("writing {}: {e}", png.display()))?;
+        root.present().map_err(|e| plot_error(&png, e))?;
     }
     {
         let root = SVGBackend::new(&svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow!("plot: {e}"))?;
+        root.fill(&WHITE).map_err(|e| plot_error(&svg, e))?;
         for (area, p) in root.split_evenly((rows, cols)).iter().zip(plots) {
-            draw(area, p)?;
+            draw(area, p, &svg)?;
         }
-        root.present()
-            .map_err(|e| anyhow!("writing {}: {e}", svg.display()))?;
+        root.present().map_err(|e| plot_error(&svg, e))?;
     }
     Ok(())
 }
 
 /// One plot into `<base>.png` and `<base>.svg`.
-pub fn save(plot: &Plot, base: &Path) -> Result<()> {
+pub fn save(plot: &Plot, base: &Path) -> Result<(), ReportError> {
     save_grid(std::slice::from_ref(plot), 1, (900, 560), base)
 }

@@ -1,0 +1,15 @@
+//! Studies: sets of runs made for one purpose, here the paper's figures. A study runs the
+//! scenarios through `experiment` (and the Fig. 5 test move on the simulator) and hands the
+//! results files to `report`, which only reads them.
+//!
+//! - `figures.rs`: the figure study ([`figures`], [`FigureOptions`]).
+//! - `testmove.rs`: the Fig. 5 test move on the rapier arm ([`test_move`], [`figure5`]).
+//! - `error.rs`: [`StudyError`], [`TestMoveError`].
+
+mod error;
+mod figures;
+mod testmove;
+
+pub use error::{BoxedError, StudyError, TestMoveError};
+pub use figures::{FigureOptions, figures};
+pub use testmove::{default_centre, figure5, test_move};
