@@ -16,5 +16,7 @@ pub mod robot;
 pub mod safety;
 pub mod scenario;
 pub mod sim;
+pub mod stats;
+pub mod study;
 pub mod validate;
 pub mod viz;
