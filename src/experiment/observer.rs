@@ -2,9 +2,9 @@
 //! visualisation, the CLI's progress display). The stepping module owns its hook trait, as
 //! rapier's `pipeline/event_handler.rs` does.
 
-use crate::camera::StereoCameras;
 use super::TrialRecord;
 use super::output::Averages;
+use crate::camera::StereoCameras;
 use crate::learn::Learner;
 use crate::rig::Rig;
 use crate::scenario::Scenario;

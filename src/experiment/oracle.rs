@@ -1,4 +1,4 @@
-//! The oracle baseline (beyond the paper): a controller that knows the true geometry of the arm
+//! The oracle baseline (beyond the paper): a policy that knows the true geometry of the arm
 //! and the true calibration of the cameras, and uses the same cameras and fine-move loop. Its
 //! errors are what the cameras allow; every report can say how far the learner is from that.
 //!
@@ -7,15 +7,30 @@
 //! started from the rest pose, so it stays in the elbow-up posture the targets come from. Fine
 //! move: `θn = θ(n-1) + J⁺ (u_target - v(n-1))` with the true image Jacobian `J` at `θ(n-1)`.
 
-use super::Controller;
+use super::error::PolicyError;
+use super::policy::Policy;
 use crate::camera::StereoCameras;
 use crate::learn::{LearnOutcome, TrialData};
 use crate::rig::Rig;
-use crate::robot::{ArmModel, Joints};
 use crate::robot::rest_pose;
+use crate::robot::{ArmModel, Joints};
 use nalgebra::{Matrix3, Matrix4x3, Vector4};
 
-/// The oracle controller.
+/// Why the oracle found no move (the `detail` of the failed trial).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum OracleError {
+    /// Gauss-Newton found no joint angles whose lamp the cameras see at `u_target`.
+    #[error("oracle: no inverse kinematics solution in view")]
+    NoInverse,
+    /// The lamp left the view at the previous command (no image Jacobian there).
+    #[error("oracle: lamp out of view")]
+    OutOfView,
+    /// The image Jacobian at the previous command is singular.
+    #[error("oracle: singular image Jacobian")]
+    SingularJacobian,
+}
+
+/// The oracle policy.
 #[derive(Debug, Default)]
 pub struct Oracle {
     u_target: Option<Vector4<f64>>,
@@ -71,16 +86,15 @@ impl Oracle {
     }
 }
 
-impl Controller for Oracle {
+impl Policy for Oracle {
     fn coarse(
         &mut self,
         u_target: &Vector4<f64>,
         rig: &dyn Rig,
         cams: &StereoCameras,
-    ) -> Result<Joints, String> {
+    ) -> Result<Joints, PolicyError> {
         self.u_target = Some(*u_target);
-        Oracle::inverse(rig.model(), cams, u_target)
-            .ok_or_else(|| "oracle: no inverse kinematics solution in view".into())
+        Ok(Oracle::inverse(rig.model(), cams, u_target).ok_or(OracleError::NoInverse)?)
     }
     fn fine(
         &mut self,
@@ -88,13 +102,13 @@ impl Controller for Oracle {
         v_prev: &Vector4<f64>,
         rig: &dyn Rig,
         cams: &StereoCameras,
-    ) -> Result<Joints, String> {
-        let u = self.u_target.ok_or("fine move without a coarse move")?;
-        let j = jacobian(rig.model(), cams, theta_prev).ok_or("oracle: lamp out of view")?;
-        let step = dls(&j, &(u - v_prev), 1e-9).ok_or("oracle: singular image Jacobian")?;
+    ) -> Result<Joints, PolicyError> {
+        let u = self.u_target.ok_or(PolicyError::FineWithoutCoarse)?;
+        let j = jacobian(rig.model(), cams, theta_prev).ok_or(OracleError::OutOfView)?;
+        let step = dls(&j, &(u - v_prev), 1e-9).ok_or(OracleError::SingularJacobian)?;
         Ok(theta_prev + step)
     }
-    fn learn(&mut self, _: &TrialData) -> Result<Option<LearnOutcome>, String> {
+    fn learn(&mut self, _: &TrialData) -> Result<Option<LearnOutcome>, PolicyError> {
         Ok(None)
     }
 }

@@ -1,0 +1,139 @@
+//! The time-dependent disturbances of a trial (camera and encoder drift, sensor noise, reflexes,
+//! dimming), from the scenario's events, and how they are put into the cameras.
+
+use super::error::DisturbanceError;
+use crate::camera::StereoCameras;
+use crate::scenario::Event;
+use nalgebra::{Isometry3, Vector2, Vector3};
+
+/// The time-dependent disturbances at one trial, from the scenario's events.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Disturbances {
+    /// Encoder offsets (rad) of joints 1-3.
+    pub encoder_offset: Vector3<f64>,
+    /// Per camera: rotation (rad, axis-angle in the camera frame), translation (m, camera frame:
+    /// x right, y down, z forward), focal scale.
+    pub camera_drift: [(Vector3<f64>, Vector3<f64>, f64); 2],
+    pub noise_sigma: Option<f64>,
+    pub dimming: f64,
+    pub reflexes: Vec<(usize, [f64; 2], f64)>,
+}
+
+fn active(t: usize, from: usize, to: Option<usize>) -> bool {
+    t >= from && to.is_none_or(|to| t <= to)
+}
+
+fn ramp(t: usize, from: usize, to: usize) -> f64 {
+    if t < from {
+        0.0
+    } else if t >= to || to == from {
+        1.0
+    } else {
+        (t - from) as f64 / (to - from) as f64
+    }
+}
+
+impl Disturbances {
+    /// The disturbances in force at trial `t` (1-based).
+    pub fn at(events: &[Event], t: usize) -> Self {
+        let mut d = Disturbances {
+            camera_drift: [
+                (Vector3::zeros(), Vector3::zeros(), 1.0),
+                (Vector3::zeros(), Vector3::zeros(), 1.0),
+            ],
+            dimming: 1.0,
+            ..Default::default()
+        };
+        for ev in events {
+            d.add(ev, t);
+        }
+        d
+    }
+
+    /// Add one event's disturbance at trial `t`.
+    fn add(&mut self, ev: &Event, t: usize) {
+        match ev {
+            Event::Segment { .. } => {}
+            Event::CameraDrift {
+                camera,
+                from_trial,
+                to_trial,
+                rotation_deg,
+                translation_mm,
+                focal_scale,
+            } => {
+                let f = ramp(t, *from_trial, *to_trial);
+                let c = &mut self.camera_drift[*camera];
+                c.0 += Vector3::from(*rotation_deg).map(f64::to_radians) * f;
+                c.1 += Vector3::from(*translation_mm) * 1e-3 * f;
+                c.2 *= 1.0 + (focal_scale - 1.0) * f;
+            }
+            Event::EncoderDrift {
+                joint,
+                from_trial,
+                to_trial,
+                offset_deg,
+            } => {
+                self.encoder_offset[joint - 1] +=
+                    offset_deg.to_radians() * ramp(t, *from_trial, *to_trial);
+            }
+            Event::Noise {
+                from_trial,
+                to_trial,
+                sigma,
+            } => {
+                if active(t, *from_trial, *to_trial) {
+                    self.noise_sigma = Some(*sigma);
+                }
+            }
+            Event::Reflex {
+                camera,
+                from_trial,
+                to_trial,
+                pixel,
+                intensity,
+            } => {
+                if active(t, *from_trial, *to_trial) {
+                    self.reflexes.push((*camera, *pixel, *intensity));
+                }
+            }
+            Event::Dimming {
+                from_trial,
+                to_trial,
+                factor,
+            } => {
+                if active(t, *from_trial, *to_trial) {
+                    self.dimming *= factor;
+                }
+            }
+        }
+    }
+
+    /// Put these disturbances into the cameras.
+    pub fn apply(
+        &self,
+        cams: &mut StereoCameras,
+        nominal_sigma: f64,
+    ) -> Result<(), DisturbanceError> {
+        let refused = |e: &dyn std::fmt::Display| DisturbanceError {
+            message: e.to_string(),
+        };
+        for k in 0..2 {
+            let (rot, trans, focal) = self.camera_drift[k];
+            let offset = Isometry3::new(trans, rot);
+            cams.set_camera_pose_offset(k, offset)
+                .map_err(|e| refused(&e))?;
+            cams.set_focal_scale(k, focal).map_err(|e| refused(&e))?;
+        }
+        cams.set_noise_sigma(self.noise_sigma.unwrap_or(nominal_sigma))
+            .map_err(|e| refused(&e))?;
+        cams.set_lamp_dimming(self.dimming)
+            .map_err(|e| refused(&e))?;
+        cams.clear_reflexes();
+        for (k, px, i) in &self.reflexes {
+            cams.add_reflex(*k, Vector2::new(px[0], px[1]), *i)
+                .map_err(|e| refused(&e))?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,111 @@
+//! The experiment's errors, as openrr's `arci` keeps its own in `src/error.rs`: what stops a
+//! run ([`ExperimentError`]), what a policy answers instead of a move ([`PolicyError`]) and why
+//! the lamp was not observed ([`ObserveError`]).
+//!
+//! A failed *trial* is no error of the run: it is recorded with its reason in the `status`
+//! column of `trials.csv` (`target_not_seen`, `coarse_rejected_limits`, ...) and the text of the
+//! error behind it in the `detail` column, and the run goes on.
+//!
+//! Variants that wrap another error with some context (a path, a trial) name the context in
+//! their message and give the wrapped error as their [`std::error::Error::source`], so that
+//! `anyhow`'s `{:#}` in the binary prints the whole chain once.
+
+use crate::camera::DetectError;
+use crate::learn::LearnError;
+use crate::rig::RigError;
+use crate::robot::RobotError;
+use std::path::PathBuf;
+
+use super::oracle::OracleError;
+
+/// Why a run of the experiment stopped before its end.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// The output folder could not be created.
+    #[error("cannot create the output folder {}", path.display())]
+    OutputFolder {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A results file could not be written.
+    #[error("cannot write {}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A results file could not be serialised (the learner's state, the summary).
+    #[error("cannot serialise {}", path.display())]
+    Json {
+        path: PathBuf,
+        #[source]
+        source: serde_json::Error,
+    },
+    /// The arm model could not be loaded.
+    #[error(transparent)]
+    Model(#[from] RobotError),
+    /// The rig could not be built, or refused a geometry change of the scenario's events.
+    #[error(transparent)]
+    Rig(#[from] RigError),
+    /// The hardware rig could not reach its controller.
+    #[error("connecting to the controller at {controller}")]
+    Connect {
+        /// The controller's address (`hardware.controller`).
+        controller: String,
+        #[source]
+        source: RigError,
+    },
+    /// The cameras could not be built from the scenario (the cameras' own message).
+    #[error("cameras: {0}")]
+    Cameras(String),
+    /// The cameras refused a disturbance of the scenario's events at a trial.
+    #[error("trial {trial}: camera disturbance")]
+    Disturbance {
+        trial: usize,
+        #[source]
+        source: DisturbanceError,
+    },
+    /// The learner could not be built from the scenario.
+    #[error(transparent)]
+    Learner(#[from] LearnError),
+}
+
+/// The cameras refused a disturbance (a value outside what they accept): the cameras' message.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{message}")]
+pub struct DisturbanceError {
+    pub message: String,
+}
+
+/// Why a [`super::Policy`] gave no move or no learning step. Its text is the `detail` of the
+/// failed trial.
+#[derive(Debug, thiserror::Error)]
+pub enum PolicyError {
+    /// `fine` was called without a `coarse` move before it in this trial.
+    #[error("fine move without a coarse move")]
+    FineWithoutCoarse,
+    /// `learn` was called without a `coarse` move before it in this trial.
+    #[error("learning step without a coarse move")]
+    LearnWithoutCoarse,
+    /// The learner refused (a non-finite input, a stale recall, ...).
+    #[error(transparent)]
+    Learner(#[from] LearnError),
+    /// The oracle found no move.
+    #[error(transparent)]
+    Oracle(#[from] OracleError),
+    /// A policy of one's own failed, with its own error.
+    #[error(transparent)]
+    Other(Box<dyn std::error::Error + Send + Sync>),
+}
+
+/// Why the lamp was not observed after a move. Its text is the `detail` of the failed trial.
+#[derive(Debug, thiserror::Error)]
+pub enum ObserveError {
+    /// The rig did not give its encoders or the lamp's position.
+    #[error(transparent)]
+    Rig(#[from] RigError),
+    /// The cameras did not find the lamp.
+    #[error(transparent)]
+    Detect(#[from] DetectError),
+}

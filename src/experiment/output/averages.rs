@@ -1,0 +1,57 @@
+//! The moving averages of the positioning errors and the failure counts of a run.
+
+use super::record::TrialRecord;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The paper's moving-average constant (footnote 1 of section IV-A-3).
+pub const ALPHA: f64 = 0.03;
+
+/// Moving averages `F(t) = a F_t + (1 - a) F(t-1)`, a = 0.03 (the paper's footnote 1), of the
+/// coarse error and of each fine move's error, over successful trials; and failure counts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Averages {
+    pub coarse: Option<f64>,
+    pub fine: Vec<Option<f64>>,
+    pub ok: usize,
+    pub failed: BTreeMap<String, usize>,
+    /// Moving average of fine move 1 after each trial (None before the first success).
+    #[serde(skip)]
+    pub fine1_history: Vec<Option<f64>>,
+}
+
+fn ema(avg: &mut Option<f64>, x: f64) {
+    *avg = Some(match *avg {
+        None => x,
+        Some(a) => ALPHA * x + (1.0 - ALPHA) * a,
+    });
+}
+
+impl Averages {
+    pub fn new(fine_moves: usize) -> Self {
+        Averages {
+            coarse: None,
+            fine: vec![None; fine_moves],
+            ok: 0,
+            failed: BTreeMap::new(),
+            fine1_history: Vec::new(),
+        }
+    }
+
+    pub fn push(&mut self, rec: &TrialRecord) {
+        if rec.ok() {
+            self.ok += 1;
+            if let Some(c) = rec.coarse_mm {
+                ema(&mut self.coarse, c);
+            }
+            for (a, f) in self.fine.iter_mut().zip(&rec.fine_mm) {
+                if let Some(f) = f {
+                    ema(a, *f);
+                }
+            }
+        } else {
+            *self.failed.entry(rec.status.clone()).or_default() += 1;
+        }
+        self.fine1_history.push(self.fine[0]);
+    }
+}

@@ -1,0 +1,74 @@
+//! One trial's outcome, as the experiment records it.
+
+use crate::robot::Joints;
+use nalgebra::{Point3, Vector4};
+
+/// Which move of a trial a [`MovePose`] is after.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// The set-target pose (the lamp there is the target).
+    Target,
+    /// The coarse move (16).
+    Coarse,
+    /// Fine move `n` (18), counted from 1.
+    Fine(usize),
+}
+
+/// Where the arm was after one move (for the visualisation; not written to `trials.csv`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MovePose {
+    pub stage: Stage,
+    /// Encoder readings after the move (rad).
+    pub joints: Joints,
+    /// The lamp's true position after the move (m).
+    pub lamp: Point3<f64>,
+}
+
+/// One trial's outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialRecord {
+    pub trial: usize,
+    /// `ok` or the failure reason.
+    pub status: String,
+    /// Error after the coarse move (mm, true geometry).
+    pub coarse_mm: Option<f64>,
+    /// Errors after fine moves 1..K (mm).
+    pub fine_mm: Vec<Option<f64>>,
+    /// The true target position (m).
+    pub target: Option<Point3<f64>>,
+    /// The target as the cameras saw it (pixels).
+    pub u_target: Option<Vector4<f64>>,
+    /// `||v1 - v0||` of the learning step (pixels).
+    pub dv_px: Option<f64>,
+    /// Whether the Jacobian update was skipped for a too small `dv`.
+    pub jacobian_skipped: bool,
+    /// A problem in a later fine move of a trial that still learned.
+    pub note: Option<String>,
+    /// The error message behind a failure.
+    pub detail: String,
+    /// The arm after each move that finished, in order: set-target pose, coarse, fine 1..K (as
+    /// far as the trial got; the return to rest is left out).
+    pub moves: Vec<MovePose>,
+}
+
+impl TrialRecord {
+    pub fn new(trial: usize, fine_moves: usize) -> Self {
+        TrialRecord {
+            trial,
+            status: "failed".into(),
+            coarse_mm: None,
+            fine_mm: vec![None; fine_moves],
+            target: None,
+            u_target: None,
+            dv_px: None,
+            jacobian_skipped: false,
+            note: None,
+            detail: String::new(),
+            moves: Vec::with_capacity(fine_moves + 2),
+        }
+    }
+
+    pub fn ok(&self) -> bool {
+        self.status == "ok"
+    }
+}

@@ -1,0 +1,217 @@
+//! The files of one run, written as it goes.
+
+use super::averages::Averages;
+use super::record::TrialRecord;
+use super::summary::{RunSummary, recovery};
+use crate::experiment::error::ExperimentError;
+use crate::learn::Learner;
+use crate::scenario::Scenario;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Writes the result files of one run.
+pub struct ResultsWriter {
+    dir: PathBuf,
+    csv: File,
+    fine_moves: usize,
+    scenario: String,
+    seed: u64,
+    rig: String,
+    trials_planned: usize,
+    events: Vec<(usize, String, bool)>,
+    trials_done: usize,
+    pub interrupted: bool,
+}
+
+/// The error of an io operation on `path`.
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> ExperimentError + '_ {
+    move |source| ExperimentError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Write `bytes` to `path` atomically (a temporary file, then a rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
+    {
+        let mut f = File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_data()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map(|v| format!("{v:.4}")).unwrap_or_default()
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\"").replace('\n', " "))
+    } else {
+        s.to_string()
+    }
+}
+
+impl ResultsWriter {
+    /// Create the folder and start `trials.csv`; write `scenario.toml`.
+    pub fn create(dir: &Path, scn: &Scenario) -> Result<Self, ExperimentError> {
+        std::fs::create_dir_all(dir).map_err(|source| ExperimentError::OutputFolder {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let scenario_toml = dir.join("scenario.toml");
+        write_atomic(&scenario_toml, scn.to_toml().as_bytes()).map_err(io_error(&scenario_toml))?;
+        let csv_path = dir.join("trials.csv");
+        let mut csv = File::create(&csv_path).map_err(io_error(&csv_path))?;
+        let mut header = String::from("trial,status,coarse_mm");
+        for n in 1..=scn.fine_moves {
+            header += &format!(",fine{n}_mm");
+        }
+        header +=
+            ",target_x_m,target_y_m,target_z_m,u1,u2,u3,u4,dv_px,jacobian_skipped,note,detail\n";
+        csv.write_all(header.as_bytes())
+            .and_then(|()| csv.flush())
+            .map_err(io_error(&csv_path))?;
+        let rig = format!("{:?}", scn.rig).to_lowercase();
+        Ok(ResultsWriter {
+            dir: dir.to_path_buf(),
+            csv,
+            fine_moves: scn.fine_moves,
+            scenario: scn.name.clone(),
+            seed: scn.seed,
+            rig,
+            trials_planned: scn.trials,
+            events: Vec::new(),
+            trials_done: 0,
+            interrupted: false,
+        })
+    }
+
+    /// The output folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Record an event (geometry events get a recovery figure).
+    pub fn event(&mut self, trial: usize, what: &str, geometry: bool) {
+        self.events.push((trial, what.to_string(), geometry));
+    }
+
+    /// Append one trial's row (one write of a whole line, then flush).
+    pub fn trial(&mut self, rec: &TrialRecord, _avg: &Averages) -> Result<(), ExperimentError> {
+        let mut row = format!(
+            "{},{},{}",
+            rec.trial,
+            csv_field(&rec.status),
+            opt(rec.coarse_mm)
+        );
+        for n in 0..self.fine_moves {
+            row += &format!(",{}", opt(rec.fine_mm.get(n).copied().flatten()));
+        }
+        match rec.target {
+            Some(p) => row += &format!(",{:.6},{:.6},{:.6}", p.x, p.y, p.z),
+            None => row += ",,,",
+        }
+        match rec.u_target {
+            Some(u) => row += &format!(",{},{},{},{}", u[0], u[1], u[2], u[3]),
+            None => row += ",,,,",
+        }
+        row += &format!(
+            ",{},{},{},{}\n",
+            opt(rec.dv_px),
+            rec.jacobian_skipped as u8,
+            csv_field(rec.note.as_deref().unwrap_or("")),
+            csv_field(&rec.detail)
+        );
+        self.csv
+            .write_all(row.as_bytes())
+            .and_then(|()| self.csv.flush())
+            .map_err(|source| ExperimentError::Io {
+                path: self.dir.join("trials.csv"),
+                source,
+            })?;
+        self.trials_done = rec.trial;
+        Ok(())
+    }
+
+    /// Save the reference vectors after trial `t` (Fig. 6): `network/t<t>.csv` with w1..w4,
+    /// and for the SOM `network/edges.csv`.
+    pub fn snapshot(&mut self, t: usize, net: &dyn Learner) -> Result<(), ExperimentError> {
+        let dir = self.dir.join("network");
+        std::fs::create_dir_all(&dir).map_err(io_error(&dir))?;
+        let mut s = String::from("unit,w1,w2,w3,w4\n");
+        for (i, w) in net.reference_vectors().iter().enumerate() {
+            s += &format!("{i},{},{},{},{}\n", w[0], w[1], w[2], w[3]);
+        }
+        let file = dir.join(format!("t{t:05}.csv"));
+        write_atomic(&file, s.as_bytes()).map_err(io_error(&file))?;
+        if let Some(edges) = net.lattice_edges() {
+            let mut e = String::from("a,b\n");
+            for (a, b) in edges {
+                e += &format!("{a},{b}\n");
+            }
+            let file = dir.join("edges.csv");
+            write_atomic(&file, e.as_bytes()).map_err(io_error(&file))?;
+        }
+        Ok(())
+    }
+
+    /// Save the learner's whole state (`learner_state.json`, the learn module's versioned format).
+    pub fn learner_state(&mut self, net: &dyn Learner) -> Result<(), ExperimentError> {
+        let file = self.dir.join("learner_state.json");
+        let json =
+            serde_json::to_vec(&net.save_state()).map_err(|source| ExperimentError::Json {
+                path: file.clone(),
+                source,
+            })?;
+        write_atomic(&file, &json).map_err(io_error(&file))
+    }
+
+    /// Rewrite `summary.json` atomically from the averages so far.
+    pub fn summary(
+        &mut self,
+        avg: &Averages,
+        arm_time_s: f64,
+        wall_time_s: f64,
+    ) -> Result<RunSummary, ExperimentError> {
+        let mut final_error_mm = BTreeMap::new();
+        final_error_mm.insert("coarse".to_string(), avg.coarse);
+        for (n, f) in avg.fine.iter().enumerate() {
+            final_error_mm.insert(format!("fine{}", n + 1), *f);
+        }
+        let events = self
+            .events
+            .iter()
+            .filter(|e| e.2)
+            .map(|(t, what, _)| recovery(&avg.fine1_history, *t, what))
+            .collect();
+        let s = RunSummary {
+            scenario: self.scenario.clone(),
+            seed: self.seed,
+            rig: self.rig.clone(),
+            trials_planned: self.trials_planned,
+            trials_done: self.trials_done,
+            interrupted: self.interrupted,
+            final_error_mm,
+            ok_trials: avg.ok,
+            failed: avg.failed.clone(),
+            events,
+            arm_time_s,
+            wall_time_s,
+        };
+        let file = self.dir.join("summary.json");
+        let json = serde_json::to_string_pretty(&s).map_err(|source| ExperimentError::Json {
+            path: file.clone(),
+            source,
+        })?;
+        write_atomic(&file, json.as_bytes()).map_err(io_error(&file))?;
+        Ok(s)
+    }
+}

@@ -1,0 +1,264 @@
+//! A whole run of a scenario: the trials in order, the scenario's events applied at their
+//! trials, the results written as the run goes, the observers told.
+
+use super::disturbance::Disturbances;
+use super::error::ExperimentError;
+use super::learner_policy::LearnerPolicy;
+use super::observer::TrialObserver;
+use super::oracle;
+use super::output::{Averages, ResultsWriter, RunSummary, TrialRecord};
+use super::policy::Policy;
+use super::rig_factory::build_rig;
+use super::stream::{Stream, stream_seed};
+use super::trial::TrialContext;
+use crate::camera::StereoCameras;
+use crate::learn;
+use crate::rig::Rig;
+use crate::robot::{Joints, rest_pose};
+use crate::safety::TargetSampler;
+use crate::scenario::{Event, Scenario};
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// What a run is told from outside.
+pub struct RunControl<'a> {
+    /// Set (e.g. by Ctrl-C) to stop after the current trial; the files stay valid.
+    pub stop: &'a AtomicBool,
+    /// Watch the run (the progress display, the Rerun visualisation), in this order; they only
+    /// read the state they are shown.
+    pub observers: Vec<&'a mut dyn TrialObserver>,
+}
+
+impl<'a> RunControl<'a> {
+    /// A run that stops when `stop` is set, watched by nobody.
+    pub fn new(stop: &'a AtomicBool) -> Self {
+        RunControl {
+            stop,
+            observers: Vec::new(),
+        }
+    }
+
+    /// One more observer.
+    pub fn observe(mut self, observer: &'a mut dyn TrialObserver) -> Self {
+        self.observers.push(observer);
+        self
+    }
+}
+
+/// Run one scenario (no sweep) with the learner, writing results into `out`.
+pub fn run(scn: &Scenario, out: &Path, control: RunControl) -> Result<RunSummary, ExperimentError> {
+    let net = learn::build(&scn.learner, stream_seed(scn.seed, Stream::Learner))?;
+    let mut policy = LearnerPolicy::new(net);
+    run_with(scn, out, &mut policy, control)
+}
+
+/// The outcome of one run of a scenario: its sweep label (empty for a single run), the
+/// learner's summary and, when the scenario asks for it, the oracle's on the same targets.
+pub type RunOutcome = (String, RunSummary, Option<RunSummary>);
+
+/// Run one scenario (no sweep) with the learner into `dir`, then, if `scn.oracle`, the oracle
+/// baseline on the same targets into `dir/oracle`. `oracle_observers` watch the oracle's run.
+pub fn run_with_oracle<'a: 'b, 'b>(
+    scn: &Scenario,
+    dir: &Path,
+    control: RunControl<'a>,
+    oracle_observers: Vec<&'b mut dyn TrialObserver>,
+) -> Result<(RunSummary, Option<RunSummary>), ExperimentError> {
+    let stop = control.stop;
+    let summary = run(scn, dir, control)?;
+    let oracle = if scn.oracle {
+        let mut policy = oracle::Oracle::new();
+        let control = RunControl {
+            stop,
+            observers: oracle_observers,
+        };
+        Some(run_with(scn, &dir.join("oracle"), &mut policy, control)?)
+    } else {
+        None
+    };
+    Ok((summary, oracle))
+}
+
+/// Run one scenario with any policy.
+pub fn run_with(
+    scn: &Scenario,
+    out: &Path,
+    policy: &mut dyn Policy,
+    mut control: RunControl,
+) -> Result<RunSummary, ExperimentError> {
+    let mut run = RunState::start(scn, out)?;
+    for obs in control.observers.iter_mut() {
+        obs.on_start(scn, run.rig.as_ref(), &run.cams, policy.learner());
+    }
+    for t in 1..=scn.trials {
+        if control.stop.load(Ordering::Relaxed) {
+            run.writer.interrupted = true;
+            break;
+        }
+        run.segment_events(t, &mut control.observers)?;
+        let offset = run.disturb(t)?;
+        let rec = run.trial(t, &offset, policy);
+        run.record(t, &rec, policy, &mut control.observers)?;
+    }
+    run.finish(policy, &mut control.observers)
+}
+
+/// The state of a run between its trials.
+struct RunState<'a> {
+    scn: &'a Scenario,
+    /// The wall clock since the start of the run.
+    wall: Instant,
+    writer: ResultsWriter,
+    rig: Box<dyn Rig>,
+    cams: StereoCameras,
+    nominal_sigma: f64,
+    /// The disturbances in the cameras now.
+    applied: Option<Disturbances>,
+    sampler: TargetSampler,
+    cam_rng: ChaCha8Rng,
+    rest: Joints,
+    averages: Averages,
+}
+
+impl<'a> RunState<'a> {
+    /// The results folder started, the rig at rest, the cameras, the random streams.
+    fn start(scn: &'a Scenario, out: &Path) -> Result<Self, ExperimentError> {
+        let wall = Instant::now();
+        let writer = ResultsWriter::create(out, scn)?;
+        let rig = build_rig(scn)?;
+        let cams = StereoCameras::new(scn.cameras.clone())
+            .map_err(|e| ExperimentError::Cameras(e.to_string()))?;
+        Ok(RunState {
+            scn,
+            wall,
+            writer,
+            rig,
+            cams,
+            nominal_sigma: scn.cameras.noise.sigma,
+            applied: None,
+            sampler: TargetSampler::new(scn.sampler, stream_seed(scn.seed, Stream::Targets)),
+            cam_rng: ChaCha8Rng::seed_from_u64(stream_seed(scn.seed, Stream::Cameras)),
+            rest: rest_pose(),
+            averages: Averages::new(scn.fine_moves),
+        })
+    }
+
+    /// The geometry events due before trial `t` (segment changes).
+    fn segment_events(
+        &mut self,
+        t: usize,
+        observers: &mut [&mut dyn TrialObserver],
+    ) -> Result<(), ExperimentError> {
+        let scn = self.scn;
+        for ev in &scn.events {
+            if let Event::Segment {
+                at_trial,
+                segment,
+                delta_mm,
+            } = ev
+                && *at_trial == t
+            {
+                self.rig.change_segment(*segment, delta_mm * 1e-3)?;
+                self.writer
+                    .event(t, &format!("segment {segment:?} {delta_mm:+} mm"), true);
+                for obs in observers.iter_mut() {
+                    obs.on_event(t, &format!("segment {segment:?} {delta_mm:+} mm"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Put the disturbances of trial `t` into the cameras; the trial's encoder offset.
+    fn disturb(&mut self, t: usize) -> Result<Vector3<f64>, ExperimentError> {
+        let dist = Disturbances::at(&self.scn.events, t);
+        // The cameras change only when the disturbances do (most trials have none).
+        if self.applied.as_ref() != Some(&dist) {
+            dist.apply(&mut self.cams, self.nominal_sigma)
+                .map_err(|source| ExperimentError::Disturbance { trial: t, source })?;
+        }
+        let offset = dist.encoder_offset;
+        self.applied = Some(dist);
+        Ok(offset)
+    }
+
+    /// Trial `t`, failed or not.
+    fn trial(&mut self, t: usize, offset: &Vector3<f64>, policy: &mut dyn Policy) -> TrialRecord {
+        let mut rec = TrialRecord::new(t, self.scn.fine_moves);
+        let result = TrialContext {
+            rig: self.rig.as_mut(),
+            cams: &self.cams,
+            sampler: &mut self.sampler,
+            cam_rng: &mut self.cam_rng,
+            policy: &mut *policy,
+            scn: self.scn,
+            rest: &self.rest,
+            offset,
+        }
+        .run(&mut rec);
+        if let Err(failed) = result {
+            policy.abandon();
+            rec.status = failed.0;
+        }
+        rec
+    }
+
+    /// The trial into the averages, `trials.csv`, the snapshots and the observers; the summary
+    /// every 100 trials.
+    fn record(
+        &mut self,
+        t: usize,
+        rec: &TrialRecord,
+        policy: &dyn Policy,
+        observers: &mut [&mut dyn TrialObserver],
+    ) -> Result<(), ExperimentError> {
+        self.averages.push(rec);
+        self.writer.trial(rec, &self.averages)?;
+        if let Some(net) = policy.learner()
+            && self.scn.snapshots.contains(&t)
+        {
+            self.writer.snapshot(t, net)?;
+        }
+        for obs in observers.iter_mut() {
+            obs.on_trial(
+                rec,
+                &self.averages,
+                self.rig.as_ref(),
+                &self.cams,
+                policy.learner(),
+            );
+        }
+        if t % 100 == 0 {
+            self.writer.summary(
+                &self.averages,
+                self.rig.elapsed(),
+                self.wall.elapsed().as_secs_f64(),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// After the last trial (or the interruption): the learner's state, the observers told, the
+    /// final summary.
+    fn finish(
+        mut self,
+        policy: &dyn Policy,
+        observers: &mut [&mut dyn TrialObserver],
+    ) -> Result<RunSummary, ExperimentError> {
+        if let Some(net) = policy.learner() {
+            self.writer.learner_state(net)?;
+        }
+        for obs in observers.iter_mut() {
+            obs.on_finish(&self.averages);
+        }
+        self.writer.summary(
+            &self.averages,
+            self.rig.elapsed(),
+            self.wall.elapsed().as_secs_f64(),
+        )
+    }
+}

@@ -1,0 +1,256 @@
+//! One trial of the split-brain loop (section III-C): set-target mode, the coarse move, the fine
+//! moves and the learning step, measured against the rig's truth (section III-D).
+
+use super::observe::observe;
+use super::output::{MovePose, Stage, TrialRecord};
+use super::policy::Policy;
+use super::rest::go_to_rest;
+use crate::camera::StereoCameras;
+use crate::learn::{self, TrialData};
+use crate::rig::{Rig, RigError, move_to};
+use crate::robot::Joints;
+use crate::safety::{CheckedMotion, TargetSampler};
+use crate::scenario::Scenario;
+use nalgebra::{Point3, Vector3, Vector4};
+use rand_chacha::ChaCha8Rng;
+
+/// A failed trial: the reason as written in the `status` column (the record holds the detail
+/// and what was measured before).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub(super) struct Failed(pub String);
+
+/// A failure whose status is the error's own text (the rig gave no encoders or no lamp).
+fn failed(e: impl std::fmt::Display) -> Failed {
+    Failed(e.to_string())
+}
+
+/// Failure reasons, as written in the `status` column.
+fn rig_status(stage: &str, e: &RigError) -> String {
+    match e {
+        RigError::Rejected(r) => match (&r.zone, &r.link) {
+            (Some(z), _) => format!("{stage}_rejected_{z}"),
+            _ => format!("{stage}_rejected_limits"),
+        },
+        RigError::Timeout { .. } => format!("{stage}_timeout"),
+        RigError::Watchdog(_) => format!("{stage}_watchdog"),
+        _ => format!("{stage}_fault"),
+    }
+}
+
+/// A move of `stage` failed: the error's text as the detail, the status from its kind.
+fn rig_failure(stage: &str, e: &RigError, rec: &mut TrialRecord) -> Failed {
+    rec.detail = e.to_string();
+    Failed(rig_status(stage, e))
+}
+
+/// What a failure of a policy or of an observation leaves: its text as the detail, `status`.
+fn with_detail(status: &str, e: impl std::fmt::Display, rec: &mut TrialRecord) -> Failed {
+    rec.detail = e.to_string();
+    Failed(status.to_string())
+}
+
+/// Everything one trial works with, borrowed from the run.
+pub(super) struct TrialContext<'a> {
+    pub rig: &'a mut dyn Rig,
+    /// The cameras, with this trial's disturbances.
+    pub cams: &'a StereoCameras,
+    pub sampler: &'a mut TargetSampler,
+    /// The cameras' random stream (sensor noise).
+    pub cam_rng: &'a mut ChaCha8Rng,
+    pub policy: &'a mut dyn Policy,
+    pub scn: &'a Scenario,
+    pub rest: &'a Joints,
+    /// This trial's encoder offset (encoder drift).
+    pub offset: &'a Vector3<f64>,
+}
+
+impl TrialContext<'_> {
+    /// One trial; `Err` for a failed one (the record holds what was measured before).
+    pub(super) fn run(&mut self, rec: &mut TrialRecord) -> Result<(), Failed> {
+        let (p_target, u_target) = self.set_target(rec)?;
+        // Retrieve mode: only u_target crosses over.
+        let (theta0, v0) = self.coarse_move(&u_target, p_target, rec)?;
+        let (theta1, v1) = self.fine_moves(theta0, v0, p_target, rec)?;
+        self.learning_step(
+            &TrialData {
+                theta0,
+                v0,
+                theta1,
+                v1,
+            },
+            rec,
+        )
+    }
+
+    /// Set-target mode: the arm at a random target pose, the lamp's true position there and
+    /// what the cameras see of it, `u_target`; then back to rest if the scenario says so.
+    fn set_target(&mut self, rec: &mut TrialRecord) -> Result<(Point3<f64>, Vector4<f64>), Failed> {
+        let motion = self.target_motion(rec)?;
+        let at_target = self
+            .rig
+            .execute(&motion)
+            .map_err(|e| rig_failure("target", &e, rec))?;
+        let p_target = self.rig.lamp_truth().map_err(failed)?;
+        rec.target = Some(p_target);
+        rec.moves.push(MovePose {
+            stage: Stage::Target,
+            joints: at_target.joints,
+            lamp: p_target,
+        });
+        let u_target = observe(self.rig, self.cams, self.cam_rng)
+            .map_err(|e| with_detail("target_not_seen", e, rec))?;
+        rec.u_target = Some(u_target);
+        if self.scn.return_to_rest {
+            go_to_rest(self.rig, self.rest).map_err(|e| rig_failure("rest", &e, rec))?;
+        }
+        Ok((p_target, u_target))
+    }
+
+    /// The checked motion to a new target pose. The target pose is drawn independently of where
+    /// the arm is, so the learner and the oracle see the same targets. If the straight
+    /// joint-space path from where the last trial ended to the target is unsafe (e.g. the arm
+    /// ended just above the table), the arm first goes back to its rest pose; targets whose path
+    /// from the rest pose is unsafe too are drawn again.
+    fn target_motion(&mut self, rec: &mut TrialRecord) -> Result<CheckedMotion, Failed> {
+        let mut target_q = self.draw_target()?;
+        let limits = self.rig.motion_limits();
+        let here = self.rig.encoders().map_err(failed)?;
+        // The accepted check is the motion that is executed: each path is checked once.
+        if let Ok(m) = self
+            .rig
+            .safety()
+            .check(self.rig.model(), &here, &target_q, &limits)
+        {
+            return Ok(m);
+        }
+        go_to_rest(self.rig, self.rest).map_err(|e| rig_failure("rest", &e, rec))?;
+        let here = self.rig.encoders().map_err(failed)?;
+        let mut redraws = 0;
+        loop {
+            if let Ok(m) = self
+                .rig
+                .safety()
+                .check(self.rig.model(), &here, &target_q, &limits)
+            {
+                return Ok(m);
+            }
+            redraws += 1;
+            if redraws > 1000 {
+                return Err(Failed("sampler_failed".into()));
+            }
+            target_q = self.draw_target()?;
+        }
+    }
+
+    /// One draw of the target sampler.
+    fn draw_target(&mut self) -> Result<Joints, Failed> {
+        self.sampler
+            .sample(self.rig.model(), self.rig.safety())
+            .map_err(|e| Failed(format!("sampler_failed: {e}")))
+    }
+
+    /// Command `q` (encoder units): it puts the arm at `q - offset` (encoder drift).
+    fn command(
+        &mut self,
+        q: &Joints,
+        stage: &str,
+        rec: &mut TrialRecord,
+    ) -> Result<Joints, Failed> {
+        move_to(self.rig, &(q - self.offset))
+            .map(|r| r.joints)
+            .map_err(|e| rig_failure(stage, &e, rec))
+    }
+
+    /// The coarse move `θ0` (16) for `u_target`, its error and where the cameras see the lamp
+    /// after it, `v0`.
+    fn coarse_move(
+        &mut self,
+        u_target: &Vector4<f64>,
+        p_target: Point3<f64>,
+        rec: &mut TrialRecord,
+    ) -> Result<(Joints, Vector4<f64>), Failed> {
+        let theta0 = self
+            .policy
+            .coarse(u_target, self.rig, self.cams)
+            .map_err(|e| with_detail("coarse_output_invalid", e, rec))?;
+        let joints = self.command(&theta0, "coarse", rec)?;
+        let lamp = self.rig.lamp_truth().map_err(failed)?;
+        rec.moves.push(MovePose {
+            stage: Stage::Coarse,
+            joints,
+            lamp,
+        });
+        rec.coarse_mm = Some((lamp - p_target).norm() * 1e3);
+        let v0 = observe(self.rig, self.cams, self.cam_rng)
+            .map_err(|e| with_detail("coarse_not_seen", e, rec))?;
+        Ok((theta0, v0))
+    }
+
+    /// The fine moves (18) and their errors; the first one's command and observation `(θ1, v1)`
+    /// for the learning step. Later fine moves are for measurement only: when one fails, the
+    /// trial still learns (the reason goes into the note).
+    fn fine_moves(
+        &mut self,
+        theta0: Joints,
+        v0: Vector4<f64>,
+        p_target: Point3<f64>,
+        rec: &mut TrialRecord,
+    ) -> Result<(Joints, Vector4<f64>), Failed> {
+        let mut theta_prev = theta0;
+        let mut v_prev = v0;
+        let mut first: Option<(Joints, Vector4<f64>)> = None;
+        for n in 1..=self.scn.fine_moves {
+            let theta_n = self
+                .policy
+                .fine(&theta_prev, &v_prev, self.rig, self.cams)
+                .map_err(|e| with_detail("fine_output_invalid", e, rec))?;
+            let stage = format!("fine{n}");
+            let joints = match self.command(&theta_n, &stage, rec) {
+                Ok(joints) => joints,
+                Err(s) if first.is_none() => return Err(s),
+                Err(s) => {
+                    // Later fine moves are for measurement only; the trial still learns.
+                    rec.note = Some(s.0);
+                    break;
+                }
+            };
+            let lamp = self.rig.lamp_truth().map_err(failed)?;
+            rec.moves.push(MovePose {
+                stage: Stage::Fine(n),
+                joints,
+                lamp,
+            });
+            rec.fine_mm[n - 1] = Some((lamp - p_target).norm() * 1e3);
+            let v_n = match observe(self.rig, self.cams, self.cam_rng) {
+                Ok(v) => v,
+                Err(e) if first.is_some() => {
+                    rec.note = Some(format!("fine{n}_not_seen"));
+                    rec.detail = e.to_string();
+                    break;
+                }
+                Err(e) => return Err(with_detail("fine1_not_seen", e, rec)),
+            };
+            if first.is_none() {
+                first = Some((theta_n, v_n));
+            }
+            theta_prev = theta_n;
+            v_prev = v_n;
+        }
+        Ok(first.expect("at least one fine move"))
+    }
+
+    /// The learning step (3)-(10) / (12)-(14) with the trial's data.
+    fn learning_step(&mut self, trial: &TrialData, rec: &mut TrialRecord) -> Result<(), Failed> {
+        let outcome = self
+            .policy
+            .learn(trial)
+            .map_err(|e| with_detail("learn_failed", e, rec))?;
+        if let Some(o) = outcome {
+            rec.dv_px = Some(o.dv_norm);
+            rec.jacobian_skipped = matches!(o.jacobian, learn::JacobianUpdate::SkippedSmallDv);
+        }
+        rec.status = "ok".into();
+        Ok(())
+    }
+}
