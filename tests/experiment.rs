@@ -415,3 +415,62 @@ fn disturbance_events_act_on_the_trials_they_cover() {
         assert_ne!(r.status, "target_not_seen", "trial {}", r.trial);
     }
 }
+
+#[test]
+fn a_policy_of_ones_own_runs_through_the_same_loop() {
+    use nalgebra::Vector4;
+    use visuomotor::camera::StereoCameras;
+    use visuomotor::experiment::{Policy, PolicyError};
+    use visuomotor::learn::{LearnOutcome, TrialData};
+    use visuomotor::rig::Rig;
+    use visuomotor::robot::Joints;
+
+    #[derive(Debug)]
+    struct NoIdea;
+    impl std::fmt::Display for NoIdea {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("this policy has no idea")
+        }
+    }
+    impl std::error::Error for NoIdea {}
+
+    /// A baseline that never answers: every seen target fails at the coarse move.
+    struct Refuses;
+    impl Policy for Refuses {
+        fn coarse(
+            &mut self,
+            _: &Vector4<f64>,
+            _: &dyn Rig,
+            _: &StereoCameras,
+        ) -> Result<Joints, PolicyError> {
+            Err(PolicyError::Other(Box::new(NoIdea)))
+        }
+        fn fine(
+            &mut self,
+            _: &Joints,
+            _: &Vector4<f64>,
+            _: &dyn Rig,
+            _: &StereoCameras,
+        ) -> Result<Joints, PolicyError> {
+            Err(PolicyError::FineWithoutCoarse)
+        }
+        fn learn(&mut self, _: &TrialData) -> Result<Option<LearnOutcome>, PolicyError> {
+            Ok(None)
+        }
+    }
+
+    let out = tmp("own-policy");
+    let scn = scenario("seed = 8\ntrials = 20\nrig = \"kinematic\"\n");
+    let stop = AtomicBool::new(false);
+    let s = experiment::run_with(&scn, &out, &mut Refuses, RunControl::new(&stop)).unwrap();
+    assert_eq!(s.trials_done, 20);
+    assert_eq!(s.ok_trials, 0);
+    assert!(s.failed.get("coarse_output_invalid").copied().unwrap_or(0) >= 1);
+    // The policy's own error is the detail of its failed trials.
+    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    for row in csv.lines().filter(|l| l.contains(",coarse_output_invalid,")) {
+        assert!(row.ends_with(",this policy has no idea"), "{row}");
+    }
+    // No learner, no learner state.
+    assert!(!out.join("learner_state.json").exists());
+}

@@ -264,3 +264,14 @@ fn spawn_without_a_viewer_says_how_to_get_one_and_runs_on() {
     assert_eq!(csv.lines().count(), 3, "{csv}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_unknown_rerun_mode_says_which_modes_there_are() {
+    let e = "show".parse::<RerunTarget>().unwrap_err();
+    assert_eq!(e, viz::RerunTargetError::UnknownMode("show".into()));
+    assert!(e.to_string().contains("use spawn, connect[=ADDR] or save[=PATH]"));
+    assert_eq!(
+        "spawn=x".parse::<RerunTarget>(),
+        Err(viz::RerunTargetError::SpawnArgument)
+    );
+}
