@@ -94,6 +94,22 @@ impl Schedule {
     }
 }
 
+/// Values of the schedules at one step `t` (section IV). For the neural gas the widths are `λ`,
+/// `λ'`, `λ_mix` (after the optional scaling with `N`); for the SOM `σ`, `σ'`, `σ_mix`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepParams {
+    /// `ε`, rate of the input side, (3) / (12).
+    pub eps: f64,
+    /// `ε'`, rate of the output side, (4)-(5) / (13)-(14).
+    pub eps_prime: f64,
+    /// `λ` of `g` (6) or `σ` of `h` (15).
+    pub width: f64,
+    /// `λ'` of `g'` (6) or `σ'` of `h'` (15).
+    pub width_prime: f64,
+    /// `λ_mix` of `g_mix` (17) or `σ_mix` of `h_mix` (section II-B).
+    pub width_mix: f64,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
