@@ -49,6 +49,12 @@
 //! when `‖Δv‖ < min_dv_px` (default 0.5 pixel, the lamp detector's quantisation step) the
 //! Jacobian update is skipped (in both output-learning schemes), (3) and (10) still apply, and
 //! [`LearnOutcome::jacobian`] reports it.
+//!
+//! # A learner of one's own
+//!
+//! [`Learner`] is the extension point: its documentation says what a learner must do (the calls
+//! of a trial in order, the invariants, determinism, the saved state) and how to run one through
+//! the experiment; `examples/own_learner.rs` is a worked one, compared with the neural gas.
 
 mod build;
 mod check;
@@ -72,7 +78,7 @@ mod weights;
 mod tests;
 
 pub use build::{build, from_state};
-pub(crate) use check::{check_finite, check_recall, check_trial};
+pub use check::{check_finite, check_recall, check_trial};
 pub use config::{
     ARC_MINUTE, ExtendedSomConfig, INPUT_LIMIT, InitRanges, LearnerConfig, MIN_DV_FLOOR,
     NeuralGasConfig, OutputLearning, PAPER_N,

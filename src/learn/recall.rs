@@ -76,4 +76,53 @@ impl Recall {
     pub fn steps(&self) -> u64 {
         self.steps
     }
+
+    /// The learner's `unit_count()` when the recall was made.
+    pub fn units(&self) -> usize {
+        self.units
+    }
+
+    /// For a learner of one's own, in its [`Learner::recall_into`] (the built-in learners fill
+    /// their recalls themselves): starts the answer to `u_target` of a learner that has made
+    /// `steps` learning steps ([`Learner::steps`]) with `units` units ([`Learner::unit_count`]),
+    /// at the schedule values `params` of that step. `steps` and `units` are the stamp that
+    /// [`super::check_recall`] compares, so that a recall used after a learning step is rejected
+    /// as [`super::LearnError::StaleRecall`]. Clears the ranking and the output; then
+    /// [`Recall::push_ranked`] the units in rank order (the winner first) and
+    /// [`Recall::set_output`] the averaged output.
+    pub fn begin(&mut self, steps: u64, units: usize, u_target: &Vector4<f64>, params: StepParams) {
+        self.steps = steps;
+        self.units = units;
+        self.u_target = *u_target;
+        self.winner = 0;
+        self.order.clear();
+        self.params = params;
+        self.theta0 = Vector3::zeros();
+        self.a_mix = Matrix3x4::zeros();
+        self.mix_sum = 0.0;
+    }
+
+    /// Appends unit `index` to the ranking (2); the first unit pushed after [`Recall::begin`] is
+    /// the winner `μ0` / `s`.
+    ///
+    /// # Panics
+    ///
+    /// If `index > u32::MAX` (the built-in configurations allow at most `u32::MAX` units).
+    pub fn push_ranked(&mut self, index: usize) {
+        let i = u32::try_from(index).expect("a unit index fits in u32");
+        if self.order.is_empty() {
+            self.winner = index;
+        }
+        self.order.push(i);
+    }
+
+    /// Sets the averaged output: `θ0_out` of (16), which the default [`Learner::coarse`]
+    /// returns; `Ā`, the averaged Jacobian that the default [`Learner::fine`] applies in (18);
+    /// and `s` of (17), the sum of the mixing weights (1 when the winner alone answers). All
+    /// must be finite.
+    pub fn set_output(&mut self, theta0: Vector3<f64>, a_mix: Matrix3x4<f64>, mix_sum: f64) {
+        self.theta0 = theta0;
+        self.a_mix = a_mix;
+        self.mix_sum = mix_sum;
+    }
 }
