@@ -1,0 +1,79 @@
+//! The `visuomotor` command: a thin shell over the library, in the shape of ripgrep's
+//! `crates/core`. This file only parses the command line, dispatches to the subcommand's module
+//! and turns the outcome into the exit code: 0 when it went well, 2 for any error (bad input, a
+//! failed or an interrupted run); a second Ctrl-C during `run` quits at once with 130
+//! (see `interrupt`).
+//!
+//! Each subcommand is a `clap::Args` struct and a `run` function in its own module.
+
+mod check;
+mod emulate_controller;
+mod figures;
+mod interrupt;
+mod joints;
+mod pose;
+mod progress;
+mod recording;
+mod run;
+mod snapshot;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+use visuomotor::scenario::ScenarioError;
+
+#[derive(Parser)]
+#[command(
+    name = "visuomotor",
+    version,
+    about = "Self-organising visuo-motor control of a PUMA 562 (Walter & Schulten 1993)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario (the split-brain experiment) and write results as it goes.
+    Run(run::RunArgs),
+    /// Run the figure scenarios and write the paper's figures (PNG, SVG) and report.md.
+    Figures(figures::FiguresArgs),
+    /// Validate a scenario file and print it with every default filled in.
+    Check(check::CheckArgs),
+    /// Move the arm from its rest pose to joint angles (degrees) and print the result as JSON.
+    Pose(pose::PoseArgs),
+    /// Render what both cameras see with the arm at joint angles (degrees): camera0.png and
+    /// camera1.png in DIR, and print the lamp's exact and detected image coordinates as JSON.
+    Snapshot(snapshot::SnapshotArgs),
+    /// Emulate the arm's controller: serve the hardware protocol (docs/protocol.md) from the
+    /// rapier arm. Prints `listening IP:PORT` on the first line, a JSON report when it ends.
+    EmulateController(emulate_controller::EmulateArgs),
+}
+
+fn main() -> ExitCode {
+    match dispatch(Cli::parse().command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // A scenario error says `file:line:col: key: reason` itself; the context chain of
+            // any other error is printed as `outer: inner`.
+            if let Some(se) = e.downcast_ref::<ScenarioError>() {
+                eprintln!("error: {se}");
+            } else {
+                eprintln!("error: {e:#}");
+            }
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn dispatch(command: Command) -> Result<()> {
+    match command {
+        Command::Run(args) => run::run(args),
+        Command::Figures(args) => figures::run(args),
+        Command::Check(args) => check::run(args),
+        Command::Pose(args) => pose::run(args),
+        Command::Snapshot(args) => snapshot::run(args),
+        Command::EmulateController(args) => emulate_controller::run(args),
+    }
+}
