@@ -3,12 +3,12 @@
 //! asks for one; then print (and for a sweep write) the table of results.
 
 use crate::interrupt::{self, STOP};
-use crate::progress::Progress;
+use crate::progress::{Display, TrialProgress};
 use anyhow::{Context, Result, bail};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
-use visuomotor::experiment::{self, OnTrial, RunControl, RunOutcome, TrialRecord};
+use visuomotor::experiment::{self, RunControl, RunOutcome};
 use visuomotor::scenario::Scenario;
 use visuomotor::viz::{RerunTarget, VizConfig};
 
@@ -47,7 +47,7 @@ struct Shared<'a> {
     single: bool,
     out: &'a Path,
     rerun: Option<(RerunTarget, VizConfig)>,
-    quiet: bool,
+    display: Display,
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
@@ -56,7 +56,8 @@ pub fn run(args: RunArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&scn.name));
-    interrupt::install();
+    let display = Display::new(args.quiet);
+    interrupt::install(&display);
     let runs = scn.expand(&args.scenario)?;
     let single = runs.len() == 1;
     eprintln!(
@@ -78,7 +79,7 @@ pub fn run(args: RunArgs) -> Result<()> {
                 },
             )
         }),
-        quiet: args.quiet,
+        display: if single { display } else { display.for_sweep() },
     };
     let results = run_all(&runs, &shared);
     finish(results, &scn, &shared)
@@ -99,7 +100,7 @@ fn load_scenario(path: &Path, seed: Option<u64>, trials: Option<usize>) -> Resul
     Ok(scn)
 }
 
-/// The label of a run's progress, and of its oracle pass's.
+/// The label of a run's bar or lines, and of its oracle pass's.
 fn labels(label: &str, run: &Scenario, single: bool) -> (String, String) {
     if single {
         (run.name.clone(), "oracle".into())
@@ -108,29 +109,56 @@ fn labels(label: &str, run: &Scenario, single: bool) -> (String, String) {
     }
 }
 
-/// Every run of the scenario, in parallel; the outcomes in the sweep's order.
+/// Every run of the scenario, in parallel, each with its progress (the bars made here, in the
+/// sweep's order); the outcomes in that order.
 fn run_all(runs: &[(String, Scenario)], shared: &Shared) -> Vec<Result<RunOutcome>> {
+    let width = runs
+        .iter()
+        .map(|(label, run)| {
+            let (own, oracle) = labels(label, run, shared.single);
+            if run.oracle {
+                own.len().max(oracle.len())
+            } else {
+                own.len()
+            }
+        })
+        .max()
+        .unwrap_or(0);
+    let progress: Vec<TrialProgress> = runs
+        .iter()
+        .map(|(label, run)| {
+            let own = labels(label, run, shared.single).0;
+            shared.display.bar(&own, width, run.trials)
+        })
+        .collect();
     runs.par_iter()
-        .map(|(label, run)| run_one(label, run, shared))
+        .zip(progress)
+        .map(|((label, run), mut progress)| run_one(label, run, shared, &mut progress))
         .collect()
 }
 
 /// One run (a point of a sweep, or the whole scenario) and its oracle pass, observed by its
 /// progress display and, with `--rerun`, its recording.
-fn run_one(label: &str, run: &Scenario, shared: &Shared) -> Result<RunOutcome> {
+fn run_one(
+    label: &str,
+    run: &Scenario,
+    shared: &Shared,
+    progress: &mut TrialProgress,
+) -> Result<RunOutcome> {
     let dir = if shared.single {
         shared.out.to_path_buf()
     } else {
         shared.out.join(label)
     };
-    let (own, oracle_label) = labels(label, run, shared.single);
-    // A sweep shows no progress.
-    let quiet = shared.quiet || !shared.single;
-    let mut progress = Progress::new(run.trials, &own, quiet);
-    let mut viz = crate::recording::open(shared.rerun.as_ref(), &dir, &run.name, label)?;
-    let mut p2 = Progress::new(run.trials, &oracle_label, quiet);
-    let mut show = OnTrial(|r: &TrialRecord, a: &_| progress.update(r, a));
-    let mut control = RunControl::new(&STOP).observe(&mut show);
+    let mut viz = crate::recording::open(
+        shared.rerun.as_ref(),
+        &dir,
+        &run.name,
+        label,
+        &shared.display,
+    )?;
+    let mut oracle_progress = progress.then(&labels(label, run, shared.single).1);
+    let mut control = RunControl::new(&STOP).observe(progress);
     if let Some(v) = viz.as_mut() {
         control = control.observe(v);
     }
@@ -139,9 +167,9 @@ fn run_one(label: &str, run: &Scenario, shared: &Shared) -> Result<RunOutcome> {
     } else {
         label
     };
-    let mut show_oracle = OnTrial(|r: &TrialRecord, a: &_| p2.update(r, a));
-    let (summary, oracle) = experiment::run_with_oracle(run, &dir, control, vec![&mut show_oracle])
-        .with_context(|| format!("run {name}"))?;
+    let (summary, oracle) =
+        experiment::run_with_oracle(run, &dir, control, vec![&mut oracle_progress])
+            .with_context(|| format!("run {name}"))?;
     Ok((label.to_string(), summary, oracle))
 }
 
