@@ -45,15 +45,45 @@ pub enum RigError {
     /// The controller reported a fault or a lost link (hardware backend).
     #[error("controller fault: {0}")]
     Fault(String),
-    /// The link to a hardware controller failed, or the controller stopped the arm (typed).
-    #[error("hardware link: {0}")]
-    Link(#[from] crate::hardware::LinkError),
+    /// The backend's own error: the link to a hardware controller failed, or the controller
+    /// stopped the arm. The interface knows no backend: the backend converts its error into
+    /// this variant (`hardware` does it for its `LinkError`), and [`RigError::backend`] gets the
+    /// concrete, typed error back.
+    #[error("{backend} link: {source}")]
+    Backend {
+        /// The rig that failed (its [`Rig::name`]).
+        backend: &'static str,
+        /// What went wrong, in the backend's own type.
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
     /// The rig cannot do this (e.g. change the geometry of a real arm).
     #[error("not supported by this rig: {0}")]
     Unsupported(String),
     /// A geometry change was invalid.
     #[error(transparent)]
     Geometry(#[from] crate::robot::RobotError),
+}
+
+impl RigError {
+    /// A backend's own error, from the rig named `backend` (its [`Rig::name`]).
+    pub fn from_backend(
+        backend: &'static str,
+        error: impl std::error::Error + Send + Sync + 'static,
+    ) -> Self {
+        RigError::Backend {
+            backend,
+            source: Box::new(error),
+        }
+    }
+
+    /// The backend's error as its concrete type `E`, if this is a backend error of that type
+    /// (e.g. `e.backend::<hardware::LinkError>()`).
+    pub fn backend<E: std::error::Error + 'static>(&self) -> Option<&E> {
+        match self {
+            RigError::Backend { source, .. } => source.downcast_ref::<E>(),
+            _ => None,
+        }
+    }
 }
 
 impl From<Rejection> for RigError {

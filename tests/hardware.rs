@@ -20,9 +20,9 @@ use visuomotor::hardware::{
     HardwareRig, LampSource, LinkError, crc32,
 };
 use visuomotor::rig::{Rig, RigError, move_to};
+use visuomotor::robot::rest_pose;
 use visuomotor::robot::{ArmModel, Joints, MotionLimits};
 use visuomotor::safety::{SafetyChecker, SafetyConfig};
-use visuomotor::robot::rest_pose;
 use visuomotor::sim::{RapierArm, ServoConfig};
 
 /// Tick period of the in-process emulators (s).
@@ -477,7 +477,7 @@ fn estop_gives_a_typed_error_and_no_further_motion() {
         move_to(&mut hw, &target).unwrap_err()
     });
     assert!(
-        matches!(err, RigError::Link(LinkError::EStop { .. })),
+        matches!(err.backend::<LinkError>(), Some(LinkError::EStop { .. })),
         "{err}"
     );
     assert!(err.to_string().contains("emergency stop"), "{err}");
@@ -495,7 +495,7 @@ fn estop_gives_a_typed_error_and_no_further_motion() {
     let after = emu.status();
     let again = move_to(&mut hw, &Joints::new(-0.5, start[1], start[2])).unwrap_err();
     assert!(
-        matches!(again, RigError::Link(LinkError::EStop { .. })),
+        matches!(again.backend::<LinkError>(), Some(LinkError::EStop { .. })),
         "{again}"
     );
     assert!(
@@ -539,7 +539,10 @@ fn estop_from_the_fault_configuration() {
     assert!(pressed);
     std::thread::sleep(Duration::from_millis(20));
     let e = move_to(&mut hw, &Joints::new(0.3, 0.5, -2.8)).unwrap_err();
-    assert!(matches!(e, RigError::Link(LinkError::EStop { .. })), "{e}");
+    assert!(
+        matches!(e.backend::<LinkError>(), Some(LinkError::EStop { .. })),
+        "{e}"
+    );
 }
 
 #[test]
@@ -558,11 +561,11 @@ fn command_beyond_a_joint_limit_is_refused_on_both_sides() {
     assert!(matches!(e, RigError::Rejected(_)), "{e}");
     // Host side, by the controller's announced limits: nothing is sent.
     let e = move_to(&mut hw, &Joints::new(1.2, 0.5, -2.8)).unwrap_err();
-    match &e {
-        RigError::Link(LinkError::LimitViolation { joint: 1, reason }) => {
+    match e.backend::<LinkError>() {
+        Some(LinkError::LimitViolation { joint: 1, reason }) => {
             assert!(reason.contains("refused by the host"), "{reason}")
         }
-        other => panic!("{other}"),
+        _ => panic!("{e}"),
     }
     std::thread::sleep(Duration::from_millis(20));
     assert_eq!(emu.status().setpoint, sp0);
@@ -665,7 +668,10 @@ fn late_commands_stop_the_arm_with_a_typed_late_error() {
     assert_eq!(s.fault, FaultCode::CommandsLate);
     std::thread::sleep(Duration::from_millis(20));
     let e = move_to(&mut hw, &Joints::new(0.2, 0.6, -2.9)).unwrap_err();
-    assert!(matches!(e, RigError::Link(LinkError::Late { .. })), "{e}");
+    assert!(
+        matches!(e.backend::<LinkError>(), Some(LinkError::Late { .. })),
+        "{e}"
+    );
 }
 
 #[test]
@@ -690,7 +696,10 @@ fn frozen_feedback_is_detected_and_both_sides_stop() {
         }
     };
     assert!(
-        matches!(e, RigError::Link(LinkError::FeedbackFrozen { .. })),
+        matches!(
+            e.backend::<LinkError>(),
+            Some(LinkError::FeedbackFrozen { .. })
+        ),
         "{e}"
     );
 }
@@ -709,12 +718,14 @@ fn controller_silence_is_a_timeout_and_a_missing_controller_a_handshake_error() 
         }
     };
     assert!(
-        matches!(e, RigError::Link(LinkError::Timeout { .. })),
+        matches!(e.backend::<LinkError>(), Some(LinkError::Timeout { .. })),
         "{e}"
     );
     assert!(matches!(
-        move_to(&mut hw, &Joints::new(0.0, 0.5, -2.8)),
-        Err(RigError::Link(LinkError::Timeout { .. }))
+        move_to(&mut hw, &Joints::new(0.0, 0.5, -2.8))
+            .as_ref()
+            .map_err(|e| e.backend::<LinkError>()),
+        Err(Some(LinkError::Timeout { .. }))
     ));
 
     // Nobody answers at all.
@@ -733,7 +744,10 @@ fn controller_silence_is_a_timeout_and_a_missing_controller_a_handshake_error() 
     .err()
     .unwrap();
     assert!(
-        matches!(e, RigError::Link(LinkError::Handshake { attempts: 2, .. })),
+        matches!(
+            e.backend::<LinkError>(),
+            Some(LinkError::Handshake { attempts: 2, .. })
+        ),
         "{e}"
     );
 }
@@ -770,7 +784,10 @@ fn other_protocol_version_is_refused() {
     let e = connect(addr).err().unwrap();
     server.join().unwrap();
     assert!(
-        matches!(e, RigError::Link(LinkError::Version { got: 2, ours: 1 })),
+        matches!(
+            e.backend::<LinkError>(),
+            Some(LinkError::Version { got: 2, ours: 1 })
+        ),
         "{e}"
     );
 }
@@ -863,7 +880,13 @@ fn configurations_name_the_bad_key() {
         controller: "puma:9000".into(),
         ..HardwareConfig::default()
     };
-    assert!(bad.validate().unwrap_err().contains("hardware.controller"));
+    assert!(
+        bad.validate()
+            .unwrap_err()
+            .under("hardware")
+            .to_string()
+            .contains("hardware.controller")
+    );
     let bad = HardwareConfig {
         link_timeout: -1.0,
         ..HardwareConfig::default()
@@ -871,6 +894,8 @@ fn configurations_name_the_bad_key() {
     assert!(
         bad.validate()
             .unwrap_err()
+            .under("hardware")
+            .to_string()
             .contains("hardware.link_timeout")
     );
     let e = toml::from_str::<EmulatorConfig>("[faults]\ndrop = 0.1")

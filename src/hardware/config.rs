@@ -1,5 +1,6 @@
 //! The host's configuration (`[hardware]` in a scenario).
 
+use crate::validate::{ConfigError, in_range};
 use serde::{Deserialize, Serialize};
 use std::net::SocketAddr;
 
@@ -42,21 +43,23 @@ impl Default for HardwareConfig {
 }
 
 impl HardwareConfig {
-    /// Check the configuration; the error names the key. Returns the controller and bind
-    /// addresses.
-    pub fn validate(&self) -> Result<(SocketAddr, SocketAddr), String> {
+    /// Check the configuration; the error names the key (relative to `[hardware]`). Returns the
+    /// controller and bind addresses.
+    pub fn validate(&self) -> Result<(SocketAddr, SocketAddr), ConfigError> {
         let addr = |key: &str, v: &str| {
-            v.parse::<SocketAddr>()
-                .map_err(|e| format!("hardware.{key}: `{v}` is not an IP:port address ({e})"))
+            v.parse::<SocketAddr>().map_err(|e| {
+                ConfigError::new(key, format!("`{v}` is not an IP:port address ({e})"))
+            })
         };
         let controller = addr("controller", &self.controller)?;
         let bind = addr("bind", &self.bind)?;
         if controller.port() == 0 {
-            return Err("hardware.controller: the port must not be 0".into());
+            return Err(ConfigError::new("controller", "the port must not be 0"));
         }
         if controller.is_ipv4() != bind.is_ipv4() {
-            return Err(format!(
-                "hardware.bind: {bind} and the controller {controller} are of different IP versions"
+            return Err(ConfigError::new(
+                "bind",
+                format!("{bind} and the controller {controller} are of different IP versions"),
             ));
         }
         for (key, v, lo, hi) in [
@@ -66,14 +69,12 @@ impl HardwareConfig {
             ("settle_speed", self.settle_speed, 1e-9, 10.0),
             ("settle_timeout", self.settle_timeout, 1e-3, 600.0),
         ] {
-            if !(v.is_finite() && v >= lo && v <= hi) {
-                return Err(format!("hardware.{key} must be in [{lo}, {hi}], got {v}"));
-            }
+            in_range(key, v, lo, hi)?;
         }
         if !(1..=1000).contains(&self.hello_attempts) {
-            return Err(format!(
-                "hardware.hello_attempts must be in 1..=1000, got {}",
-                self.hello_attempts
+            return Err(ConfigError::new(
+                "hello_attempts",
+                format!("must be in 1..=1000, got {}", self.hello_attempts),
             ));
         }
         Ok((controller, bind))

@@ -1,14 +1,19 @@
-//! Typed link errors: every way the protocol can fail, as the host sees it.
+//! Typed link errors: every way the protocol can fail, as the host sees it, and their conversion
+//! into the rig interface's error.
 
 use super::protocol::FaultCode;
+use crate::rig::RigError;
+use crate::validate::ConfigError;
 
-/// Why the link to the controller failed or the controller stopped the arm. Wrapped in
-/// [`crate::rig::RigError::Link`].
+/// Why the link to the controller failed or the controller stopped the arm. Converted into
+/// [`RigError::Backend`] (backend `"hardware"`); [`RigError::backend`] gets it back:
+/// `e.backend::<LinkError>()`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LinkError {
-    /// A configuration (ours or the controller's) is unusable; names the key.
+    /// A configuration (ours or the controller's) is unusable; names the key (`hardware.bind`,
+    /// `motion.max_velocity[0]`).
     #[error("{0}")]
-    Config(String),
+    Config(ConfigError),
     /// A socket operation failed.
     #[error("socket error ({context}): {message}")]
     Io { context: String, message: String },
@@ -62,6 +67,14 @@ pub enum LinkError {
 }
 
 impl LinkError {
+    /// A failed socket operation, `context` saying which.
+    pub(super) fn io(context: &str, e: std::io::Error) -> LinkError {
+        LinkError::Io {
+            context: context.to_string(),
+            message: e.to_string(),
+        }
+    }
+
     /// Errors the controller latched and a reset can clear (the link itself is still up).
     pub fn is_resettable(&self) -> bool {
         matches!(
@@ -72,5 +85,11 @@ impl LinkError {
                 | LinkError::ControllerFault { .. }
                 | LinkError::SequenceGap { .. }
         )
+    }
+}
+
+impl From<LinkError> for RigError {
+    fn from(e: LinkError) -> Self {
+        RigError::from_backend("hardware", e)
     }
 }

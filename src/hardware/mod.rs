@@ -4,8 +4,13 @@
 //! frame with a command echoing its tick, and a lost or late answer makes the controller hold;
 //! several in a row make it stop with a latched fault.
 //!
-//! - [`protocol`]: frames, encoding, strict decoding, encoder scale.
-//! - [`HardwareRig`]: the host side, an implementation of [`crate::rig::Rig`].
+//! - [`protocol`]: frames, encoding, strict decoding, encoder scale; [`crc32`] their checksum.
+//! - [`HardwareRig`]: the host side, an implementation of [`crate::rig::Rig`]: the session's
+//!   opening (`handshake`), the control task that answers every feedback (`control`,
+//!   `move_step`, `link_watch`) and the state it shares with the rig (`shared`).
+//! - [`LinkError`]: every way the link can fail, converted into
+//!   [`crate::rig::RigError::Backend`].
+//!
 //! - [`Emulator`]: a controller emulator serving the protocol from the rapier arm, with fault
 //!   injection, so all of this is tested without hardware.
 //!
@@ -15,11 +20,20 @@
 //! position is needed from the controller.
 
 mod config;
+mod control;
 mod crc;
 pub mod emulator;
 mod error;
-mod host;
+mod handshake;
+mod hardware_rig;
+mod info;
+mod lamp;
+mod link_watch;
+mod move_step;
 pub mod protocol;
+mod reading;
+mod shared;
+mod stats;
 mod timing;
 
 pub use config::HardwareConfig;
@@ -29,15 +43,9 @@ pub use emulator::{
     FaultConfig, FaultDirection, InjectedFaults, TickRecord,
 };
 pub use error::LinkError;
-pub use host::{ControllerInfo, HardwareRig, LinkStats, Reading};
+pub use hardware_rig::HardwareRig;
+pub use info::ControllerInfo;
+pub use lamp::LampSource;
+pub use reading::Reading;
+pub use stats::LinkStats;
 pub use timing::{JitterStats, TimingReport};
-
-use crate::rig::RigError;
-use nalgebra::Point3;
-
-/// Where the lamp is (m, base frame), for cameras to render: the simulated cameras on the
-/// hardware path render from the position the controller (emulator) reports. A real
-/// installation has real cameras instead and needs no lamp source.
-pub trait LampSource {
-    fn lamp_position(&mut self) -> Result<Point3<f64>, RigError>;
-}
