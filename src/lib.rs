@@ -4,9 +4,11 @@
 //!
 //! Module map (see `README.md`): [`robot`] (URDF model, forward kinematics, trajectories),
 //! [`sim`] (rapier and kinematic arms), [`rig`] (the trait every arm implements), [`safety`],
-//! [`hardware`] (a real controller over UDP, and its emulator).
+//! [`hardware`] (a real controller over UDP), [`emulator`] (a controller that speaks the protocol,
+//! backed by the simulator: the one module that joins `hardware` and `sim`).
 
 pub mod camera;
+pub mod emulator;
 pub mod experiment;
 pub mod hardware;
 pub mod learn;

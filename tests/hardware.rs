@@ -12,13 +12,11 @@ use rand_chacha::ChaCha8Rng;
 use std::io::BufRead;
 use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
+use visuomotor::emulator::{Emulator, EmulatorConfig, EmulatorHandle, FaultConfig, FaultDirection};
 use visuomotor::hardware::protocol::{
     self, Command, Config, FaultCode, Feedback, Frame, Hello, Mode, Status,
 };
-use visuomotor::hardware::{
-    Emulator, EmulatorConfig, EmulatorHandle, FaultConfig, FaultDirection, HardwareConfig,
-    HardwareRig, LampSource, LinkError, crc32,
-};
+use visuomotor::hardware::{HardwareConfig, HardwareRig, LampSource, LinkError, crc32};
 use visuomotor::rig::{Rig, RigError, move_to};
 use visuomotor::robot::rest_pose;
 use visuomotor::robot::{ArmModel, Joints, MotionLimits};
@@ -906,12 +904,24 @@ fn configurations_name_the_bad_key() {
         drop_rate: 1.5,
         ..FaultConfig::default()
     };
-    assert!(f.validate().unwrap_err().contains("faults.drop_rate"));
+    assert!(
+        f.validate()
+            .unwrap_err()
+            .under("faults")
+            .to_string()
+            .contains("faults.drop_rate")
+    );
     let remote = EmulatorConfig {
         listen: "0.0.0.0:0".into(),
         ..EmulatorConfig::default()
     };
-    assert!(remote.validate().unwrap_err().contains("loopback"));
+    assert!(
+        remote
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("loopback")
+    );
     // The CLI says the same and exits with 2.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_visuomotor"))
         .args([

@@ -5,8 +5,9 @@
 
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
+use visuomotor::emulator::{Emulator, EmulatorConfig, FaultConfig};
 use visuomotor::hardware::protocol::FaultCode;
-use visuomotor::hardware::{Emulator, EmulatorConfig, FaultConfig, HardwareConfig, HardwareRig};
+use visuomotor::hardware::{HardwareConfig, HardwareRig};
 use visuomotor::rig::{Rig, RigError, move_to};
 use visuomotor::robot::{ArmModel, Joints, MotionLimits};
 use visuomotor::safety::{SafetyChecker, SafetyConfig};

@@ -11,8 +11,8 @@
 //! - [`LinkError`]: every way the link can fail, converted into
 //!   [`crate::rig::RigError::Backend`].
 //!
-//! - [`Emulator`]: a controller emulator serving the protocol from the rapier arm, with fault
-//!   injection, so all of this is tested without hardware.
+//! The controller emulator that serves this protocol from the rapier arm is a module of its
+//! own, [`crate::emulator`]: this module knows nothing of the simulator.
 //!
 //! Cameras on the hardware path: the controller may report the lamp's position in every
 //! feedback frame (the emulator reports the simulator's truth). [`LampSource`] is what
@@ -22,7 +22,6 @@
 mod config;
 mod control;
 mod crc;
-pub mod emulator;
 mod error;
 mod handshake;
 mod hardware_rig;
@@ -38,14 +37,11 @@ mod timing;
 
 pub use config::HardwareConfig;
 pub use crc::crc32;
-pub use emulator::{
-    Emulator, EmulatorConfig, EmulatorError, EmulatorHandle, EmulatorReport, EmulatorStatus,
-    FaultConfig, FaultDirection, InjectedFaults, TickRecord,
-};
 pub use error::LinkError;
 pub use hardware_rig::HardwareRig;
 pub use info::ControllerInfo;
 pub use lamp::LampSource;
 pub use reading::Reading;
 pub use stats::LinkStats;
+pub(crate) use timing::CycleTimer;
 pub use timing::{JitterStats, TimingReport};

@@ -1,0 +1,195 @@
+//! The emulated controller's state, how it is built, and its latched faults.
+
+use super::config::EmulatorConfig;
+use super::error::EmulatorError;
+use super::injection::InjectedFaults;
+use super::status::TickRecord;
+use crate::hardware::CycleTimer;
+use crate::hardware::protocol::{Command, EncoderScale, FaultCode, Status};
+use crate::robot::rest_pose;
+use crate::robot::trajectory::CONTROL_CYCLE;
+use crate::robot::{ArmModel, Joints, MotionLimits};
+use crate::safety::{SafetyChecker, SafetyConfig};
+use crate::sim::RapierArm;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::net::{SocketAddr, UdpSocket};
+use std::time::{Duration, Instant};
+
+/// The controller emulator.
+pub struct Emulator {
+    pub(super) config: EmulatorConfig,
+    pub(super) socket: UdpSocket,
+    pub(super) addr: SocketAddr,
+    pub(super) arm: RapierArm,
+    pub(super) scale: EncoderScale,
+    pub(super) limits: [[i32; 2]; 3],
+    pub(super) max_step: [i32; 3],
+    pub(super) period: Duration,
+    pub(super) rng: ChaCha8Rng,
+    /// Tick of the last feedback sent (the tick a command must echo).
+    pub(super) tick: u32,
+    pub(super) session: Option<Session>,
+    pub(super) sessions: u32,
+    pub(super) session_ended: bool,
+    /// Command for the current tick and whether a stale one was seen.
+    pub(super) pending: Option<Command>,
+    pub(super) late_seen: bool,
+    pub(super) setpoint: [i32; 3],
+    pub(super) fault: FaultCode,
+    pub(super) fault_joint: u8,
+    pub(super) estop: bool,
+    pub(super) lamp: bool,
+    pub(super) applied_tick: u32,
+    pub(super) lost_total: u32,
+    pub(super) late_total: u16,
+    pub(super) consecutive_lost: u16,
+    pub(super) commands_applied: u64,
+    pub(super) rejected: u64,
+    pub(super) rejected_checksum: u64,
+    pub(super) foreign: u64,
+    pub(super) late_frames: u64,
+    pub(super) overruns: u64,
+    pub(super) injected: InjectedFaults,
+    pub(super) frozen: Option<Vec<u8>>,
+    /// Delayed datagrams: (release time, inbound?, bytes, peer).
+    pub(super) delayed: Vec<(Instant, bool, Vec<u8>, SocketAddr)>,
+    /// Datagrams held back for reordering, per direction (0 inbound, 1 outbound).
+    pub(super) held: [Option<(Instant, Vec<u8>, SocketAddr)>; 2],
+    pub(super) last_status: Status,
+    pub(super) timer: CycleTimer,
+    pub(super) last_record: Option<TickRecord>,
+}
+
+/// The session of the host that said hello.
+pub(super) struct Session {
+    pub(super) host: SocketAddr,
+    pub(super) id: u32,
+    pub(super) started: Instant,
+    pub(super) armed: bool,
+}
+
+/// The rapier arm at the configured start pose, and the joint limits (rad) the controller
+/// enforces.
+fn build_arm(config: &EmulatorConfig) -> Result<(RapierArm, [(f64, f64); 3]), EmulatorError> {
+    let model = match &config.urdf {
+        Some(p) => ArmModel::load(p)?,
+        None => ArmModel::puma562()?,
+    };
+    let start = config
+        .start
+        .map_or_else(rest_pose, |s| Joints::new(s[0], s[1], s[2]));
+    let limits_rad = config
+        .joint_limits
+        .map_or_else(|| model.joint_limits(), |l| l.map(|[lo, hi]| (lo, hi)));
+    let arm = RapierArm::new(
+        model,
+        SafetyChecker::new(SafetyConfig::default()),
+        MotionLimits::default(),
+        config.servo,
+        start,
+    )?;
+    Ok((arm, limits_rad))
+}
+
+/// The socket bound to `listen`, and the address it got.
+fn bind(listen: SocketAddr) -> Result<(UdpSocket, SocketAddr), EmulatorError> {
+    let socket = UdpSocket::bind(listen).map_err(|source| EmulatorError::Bind {
+        addr: listen,
+        source,
+    })?;
+    let addr = socket.local_addr().map_err(|source| EmulatorError::Bind {
+        addr: listen,
+        source,
+    })?;
+    Ok((socket, addr))
+}
+
+impl Emulator {
+    /// Build the arm and bind the socket (not yet serving).
+    pub fn new(config: EmulatorConfig) -> Result<Emulator, EmulatorError> {
+        let listen = config.validate()?;
+        let (arm, limits_rad) = build_arm(&config)?;
+        let scale = EncoderScale {
+            counts_per_rad: config.counts_per_rad,
+        };
+        let limits = scale.limits_to_counts(&limits_rad);
+        let max_step = std::array::from_fn(|k| {
+            ((config.max_joint_speed[k] * CONTROL_CYCLE * config.counts_per_rad[k]).floor() as i32)
+                .max(1)
+        });
+        let (socket, addr) = bind(listen)?;
+        let setpoint = scale
+            .to_counts(&arm.state().0)
+            .expect("start pose in range");
+        let period = Duration::from_secs_f64(config.tick_period);
+        let rng = ChaCha8Rng::seed_from_u64(config.faults.seed);
+        let timer = CycleTimer::new(config.tick_period);
+        Ok(Emulator {
+            socket,
+            addr,
+            arm,
+            scale,
+            limits,
+            max_step,
+            period,
+            rng,
+            tick: 0,
+            session: None,
+            sessions: 0,
+            session_ended: false,
+            pending: None,
+            late_seen: false,
+            setpoint,
+            fault: FaultCode::None,
+            fault_joint: 0,
+            estop: false,
+            lamp: true,
+            applied_tick: 0,
+            lost_total: 0,
+            late_total: 0,
+            consecutive_lost: 0,
+            commands_applied: 0,
+            rejected: 0,
+            rejected_checksum: 0,
+            foreign: 0,
+            late_frames: 0,
+            overruns: 0,
+            injected: InjectedFaults::default(),
+            frozen: None,
+            delayed: Vec::new(),
+            held: [None, None],
+            last_status: Status::default(),
+            timer,
+            last_record: None,
+            config,
+        })
+    }
+
+    /// The bound address.
+    pub fn addr(&self) -> SocketAddr {
+        self.addr
+    }
+
+    pub(super) fn press_estop(&mut self) {
+        if !self.estop {
+            self.estop = true;
+            self.latch(FaultCode::EStop, 0);
+        }
+    }
+
+    /// Latch a fault and stop: the servos hold the measured position.
+    pub(super) fn latch(&mut self, code: FaultCode, joint: u8) {
+        if self.fault == FaultCode::None || code == FaultCode::EStop {
+            self.fault = code;
+            self.fault_joint = joint;
+        }
+        self.hold_here();
+    }
+
+    pub(super) fn hold_here(&mut self) {
+        if let Some(c) = self.scale.to_counts(&self.arm.state().0) {
+            self.setpoint = c;
+        }
+    }
+}

@@ -1,0 +1,114 @@
+//! The session with the host: a hello opens it (and is answered with the config frame), a bye
+//! closes it, and of the commands only those of the session's host and id, echoing the current
+//! tick, are taken; every other frame is counted and ignored.
+
+use super::controller::{Emulator, Session};
+use crate::hardware::protocol::{self, CAP_LAMP_POSITION, Command, Frame, Hello};
+use crate::robot::trajectory::CONTROL_CYCLE;
+use rand::RngExt;
+use std::net::SocketAddr;
+use std::time::Instant;
+
+impl Emulator {
+    /// Handle a datagram that reached the controller.
+    pub(super) fn receive(&mut self, bytes: &[u8], from: SocketAddr, now: Instant) {
+        let frame = match Frame::decode(bytes) {
+            Ok(f) => f,
+            Err(e) => {
+                self.rejected += 1;
+                if matches!(e, protocol::DecodeError::Checksum { .. }) {
+                    self.rejected_checksum += 1;
+                }
+                return;
+            }
+        };
+        match frame {
+            Frame::Hello(h) => self.on_hello(&h, from, now),
+            Frame::Bye(b) => {
+                if self.is_ours(from, b.session) {
+                    self.session = None;
+                    self.pending = None;
+                    self.session_ended = true;
+                } else {
+                    self.foreign += 1;
+                }
+            }
+            Frame::Command(c) => self.on_command(c, from),
+            Frame::Config(_) | Frame::Feedback(_) => {
+                // Controller frames sent to the controller: not ours to act on.
+                self.rejected += 1;
+            }
+        }
+    }
+
+    /// Whether a frame from `from` with session id `id` belongs to the current session.
+    fn is_ours(&self, from: SocketAddr, id: u32) -> bool {
+        self.session
+            .as_ref()
+            .is_some_and(|s| s.host == from && s.id == id)
+    }
+
+    /// A hello: open a session if none is open (a repeated hello of the session's host is
+    /// answered again), and send the config frame.
+    fn on_hello(&mut self, h: &Hello, from: SocketAddr, now: Instant) {
+        let id = match &self.session {
+            Some(s) if s.host == from => s.id,
+            Some(_) => {
+                self.foreign += 1;
+                return;
+            }
+            None => {
+                let id = self.rng.random::<u32>() | 1;
+                self.session = Some(Session {
+                    host: from,
+                    id,
+                    started: now,
+                    armed: false,
+                });
+                self.sessions += 1;
+                self.frozen = None;
+                id
+            }
+        };
+        let config = Frame::Config(protocol::Config {
+            session: id,
+            tick_period_us: (self.config.tick_period * 1e6).round() as u32,
+            cycle_us: (CONTROL_CYCLE * 1e6).round() as u32,
+            max_lost: self.config.max_lost_cycles,
+            capabilities: if self.config.report_lamp_position {
+                CAP_LAMP_POSITION
+            } else {
+                0
+            },
+            counts_per_rad: self.scale.counts_per_rad,
+            limits: self.limits,
+            max_step: self.max_step,
+            nonce: h.nonce,
+        });
+        self.send(&config, from, now);
+    }
+
+    /// A command: taken for this tick if it echoes the tick and none was taken yet; one that
+    /// echoes an older tick is late.
+    fn on_command(&mut self, c: Command, from: SocketAddr) {
+        if !self.is_ours(from, c.session) {
+            self.foreign += 1;
+            return;
+        }
+        // The first command from the host arms the watchdog, timely or not.
+        if let Some(s) = &mut self.session {
+            s.armed = true;
+        }
+        if c.tick == self.tick && self.tick != 0 {
+            if self.pending.is_none() {
+                self.pending = Some(c);
+            }
+        } else if c.tick < self.tick {
+            self.late_seen = true;
+            self.late_frames += 1;
+        } else {
+            // Echoes a tick not yet sent: not a real answer.
+            self.rejected += 1;
+        }
+    }
+}
