@@ -4,10 +4,15 @@
 //! frame with a command echoing its tick, and a lost or late answer makes the controller hold;
 //! several in a row make it stop with a latched fault.
 //!
-//! - [`protocol`]: frames, encoding, strict decoding, encoder scale.
-//! - [`HardwareRig`]: the host side, an implementation of [`crate::rig::Rig`].
-//! - [`Emulator`]: a controller emulator serving the protocol from the rapier arm, with fault
-//!   injection, so all of this is tested without hardware.
+//! - [`protocol`]: frames, encoding, strict decoding, encoder scale; [`crc32`] their checksum.
+//! - [`HardwareRig`]: the host side, an implementation of [`crate::rig::Rig`]: the session's
+//!   opening (`handshake`), the control task that answers every feedback (`control`,
+//!   `move_step`, `link_watch`) and the state it shares with the rig (`shared`).
+//! - [`LinkError`]: every way the link can fail, converted into
+//!   [`crate::rig::RigError::Backend`].
+//!
+//! The controller emulator that serves this protocol from the rapier arm is a module of its
+//! own, [`crate::emulator`]: this module knows nothing of the simulator.
 //!
 //! Cameras on the hardware path: the controller may report the lamp's position in every
 //! feedback frame (the emulator reports the simulator's truth). [`LampSource`] is what
@@ -15,29 +20,28 @@
 //! position is needed from the controller.
 
 mod config;
+mod control;
 mod crc;
-pub mod emulator;
 mod error;
-mod host;
+mod handshake;
+mod hardware_rig;
+mod info;
+mod lamp;
+mod link_watch;
+mod move_step;
 pub mod protocol;
+mod reading;
+mod shared;
+mod stats;
 mod timing;
 
 pub use config::HardwareConfig;
 pub use crc::crc32;
-pub use emulator::{
-    Emulator, EmulatorConfig, EmulatorError, EmulatorHandle, EmulatorReport, EmulatorStatus,
-    FaultConfig, FaultDirection, InjectedFaults, TickRecord,
-};
 pub use error::LinkError;
-pub use host::{ControllerInfo, HardwareRig, LinkStats, Reading};
+pub use hardware_rig::HardwareRig;
+pub use info::ControllerInfo;
+pub use lamp::LampSource;
+pub use reading::Reading;
+pub use stats::LinkStats;
+pub(crate) use timing::CycleTimer;
 pub use timing::{JitterStats, TimingReport};
-
-use crate::rig::RigError;
-use nalgebra::Point3;
-
-/// Where the lamp is (m, base frame), for cameras to render: the simulated cameras on the
-/// hardware path render from the position the controller (emulator) reports. A real
-/// installation has real cameras instead and needs no lamp source.
-pub trait LampSource {
-    fn lamp_position(&mut self) -> Result<Point3<f64>, RigError>;
-}

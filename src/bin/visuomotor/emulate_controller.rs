@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use visuomotor::hardware::{Emulator, EmulatorConfig};
+use visuomotor::emulator::{Emulator, EmulatorConfig};
 
 #[derive(clap::Args)]
 pub struct EmulateArgs {
