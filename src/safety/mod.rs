@@ -746,7 +746,7 @@ impl SafetyChecker {
         Self::check_finite(to, "command", 1.0)?;
         model
             .check_limits(to)
-            .map_err(|reason| Rejection::joint_limit(reason, 1.0))?;
+            .map_err(|e| Rejection::joint_limit(e.to_string(), 1.0))?;
         let prepared = self.prepare(model);
         let dq = to - from;
         let adq = dq.abs();

@@ -29,8 +29,8 @@ impl KinematicArm {
         limits: MotionLimits,
         start: Joints,
     ) -> Result<Self, RigError> {
-        model.check_limits(&start).map_err(|reason| {
-            RigError::Rejected(crate::safety::Rejection::joint_limit(reason, 0.0))
+        model.check_limits(&start).map_err(|e| {
+            RigError::Rejected(crate::safety::Rejection::joint_limit(e.to_string(), 0.0))
         })?;
         Ok(KinematicArm {
             model,

@@ -150,8 +150,8 @@ impl RapierArm {
         start: Joints,
     ) -> Result<Self, RigError> {
         servo.validate().map_err(RigError::Fault)?;
-        model.check_limits(&start).map_err(|reason| {
-            RigError::Rejected(crate::safety::Rejection::joint_limit(reason, 0.0))
+        model.check_limits(&start).map_err(|e| {
+            RigError::Rejected(crate::safety::Rejection::joint_limit(e.to_string(), 0.0))
         })?;
         let path = model.source().to_path_buf();
         let structure = |problem: String| {
