@@ -316,9 +316,10 @@ impl Scenario {
         self.sampler
             .validate()
             .map_err(|m| (format!("sampler.{}", first_word(&m)), m))?;
-        self.servo
-            .validate()
-            .map_err(|m| (format!("servo.{}", first_word(&m)), m))?;
+        self.servo.validate().map_err(|e| {
+            let e = e.under("servo");
+            (e.key, e.reason)
+        })?;
         for j in 0..3 {
             for (name, v) in [
                 ("max_velocity", self.motion.max_velocity[j]),

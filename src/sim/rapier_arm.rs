@@ -8,6 +8,7 @@
 //! `settle_tolerance` of the target and slower than `settle_speed` — or fails with
 //! [`RigError::Timeout`].
 
+use super::ServoConfig;
 use crate::rig::{MoveReport, Rig, RigError, verify_fresh};
 use crate::robot::trajectory::CONTROL_CYCLE;
 use crate::robot::{
@@ -18,97 +19,7 @@ use crate::safety::{CheckedMotion, SafetyChecker};
 use nalgebra::{Isometry3, Point3};
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
-use serde::{Deserialize, Serialize};
-
-/// Servo and simulation settings of the rapier arm.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ServoConfig {
-    /// Physics steps per 20 ms control cycle (the physics time step is 20 ms / this).
-    pub substeps: usize,
-    /// Solver iterations per physics step.
-    pub solver_iterations: usize,
-    /// Proportional gains of joints 1-3 (N m / rad).
-    pub stiffness: [f64; 3],
-    /// Damping ratios of joints 1-3 (1 = critical, with `inertia`).
-    pub damping_ratio: f64,
-    /// Approximate joint inertias used to turn the damping ratio into gains (kg m^2).
-    pub inertia: [f64; 3],
-    /// Integral gain (1/s): the position target is offset by `ki * integral(error)`.
-    pub integral_gain: f64,
-    /// Torque limits of joints 1-3 (N m); the PUMA's peak torques by default.
-    pub max_torque: [f64; 3],
-    /// A move has settled when every joint error is below this (rad) ...
-    pub settle_tolerance: f64,
-    /// ... and every joint speed below this (rad/s).
-    pub settle_speed: f64,
-    /// Time allowed after the trajectory's end to settle (s).
-    pub settle_timeout: f64,
-}
-
-impl Default for ServoConfig {
-    fn default() -> Self {
-        ServoConfig {
-            substeps: 4,
-            solver_iterations: 1,
-            stiffness: [2.0e4, 4.0e4, 1.5e4],
-            damping_ratio: 1.0,
-            inertia: [3.0, 4.0, 0.8],
-            integral_gain: 25.0,
-            max_torque: [97.6, 186.4, 89.4],
-            settle_tolerance: 1e-4,
-            settle_speed: 2e-3,
-            settle_timeout: 3.0,
-        }
-    }
-}
-
-impl ServoConfig {
-    /// The motor damping of joint `k` (0-2, N m s/rad): `damping_ratio` times the critical
-    /// damping `2 sqrt(stiffness inertia)` of that joint's servo.
-    pub fn damping(&self, k: usize) -> f64 {
-        2.0 * self.damping_ratio * (self.stiffness[k] * self.inertia[k]).sqrt()
-    }
-
-    /// Check the configuration; the error names the key.
-    pub fn validate(&self) -> Result<(), String> {
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("servo.{name} must be positive and finite, got {v}"))
-            }
-        };
-        if self.substeps == 0 || self.substeps > 1000 {
-            return Err(format!(
-                "servo.substeps must be in 1..=1000, got {}",
-                self.substeps
-            ));
-        }
-        if self.solver_iterations == 0 || self.solver_iterations > 100 {
-            return Err(format!(
-                "servo.solver_iterations must be in 1..=100, got {}",
-                self.solver_iterations
-            ));
-        }
-        for k in 0..3 {
-            pos("stiffness", self.stiffness[k])?;
-            pos("inertia", self.inertia[k])?;
-            pos("max_torque", self.max_torque[k])?;
-        }
-        pos("damping_ratio", self.damping_ratio)?;
-        pos("settle_tolerance", self.settle_tolerance)?;
-        pos("settle_speed", self.settle_speed)?;
-        pos("settle_timeout", self.settle_timeout)?;
-        if !(self.integral_gain.is_finite() && self.integral_gain >= 0.0) {
-            return Err(format!(
-                "servo.integral_gain must be >= 0, got {}",
-                self.integral_gain
-            ));
-        }
-        Ok(())
-    }
-}
+use std::path::Path;
 
 /// The rapier multibody arm.
 pub struct RapierArm {
@@ -149,119 +60,28 @@ impl RapierArm {
         servo: ServoConfig,
         start: Joints,
     ) -> Result<Self, RigError> {
-        servo.validate().map_err(RigError::Fault)?;
+        servo
+            .validate()
+            .map_err(|e| RigError::Fault(e.under("servo").to_string()))?;
         model.check_limits(&start).map_err(|e| {
             RigError::Rejected(crate::safety::Rejection::joint_limit(e.to_string(), 0.0))
         })?;
         let path = model.source().to_path_buf();
-        let structure = |problem: String| {
-            RigError::Geometry(RobotError::Structure {
-                path: path.clone(),
-                problem,
-            })
-        };
-        let options = UrdfLoaderOptions {
-            make_roots_fixed: true,
-            rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
-            // No colliders: the URDF's inertials give the mass, self-contacts are off, and the
-            // safety zones live outside the physics world (parry3d in `safety`), so colliders
-            // would only cost their bounding-box and CCD updates every substep (about 10% of a
-            // rapier run).
-            create_colliders_from_collision_shapes: false,
-            create_colliders_from_visual_shapes: false,
-            ..Default::default()
-        };
-        let (mut urdf, robot) = UrdfRobot::from_file(&path, options, None).map_err(|e| {
-            RigError::Geometry(RobotError::Parse {
-                path: path.clone(),
-                message: format!("{e:#}"),
-            })
-        })?;
-
-        // Which rapier link and joint is which of ours.
-        let mut link_of_name = [usize::MAX; 9];
-        for (i, l) in urdf.links.iter().enumerate() {
-            if let Some(k) = LINK_NAMES
-                .iter()
-                .position(|n| *n == robot.links[l.urdf_link_index].name)
-            {
-                link_of_name[k] = i;
-            }
-        }
-        let mut joint_of_name = [usize::MAX; 8];
-        for (i, j) in urdf.joints.iter().enumerate() {
-            if let Some(k) = JOINT_NAMES
-                .iter()
-                .position(|n| *n == robot.joints[j.urdf_joint_index].name)
-            {
-                joint_of_name[k] = i;
-            }
-        }
-        if let Some(k) = link_of_name.iter().position(|&v| v == usize::MAX) {
-            return Err(structure(format!(
-                "link `{}` missing after loading into rapier",
-                LINK_NAMES[k]
-            )));
-        }
-        if let Some(k) = joint_of_name.iter().position(|&v| v == usize::MAX) {
-            return Err(structure(format!(
-                "joint `{}` missing after loading into rapier",
-                JOINT_NAMES[k]
-            )));
-        }
-
-        // Hold the wrist rigid: lock joints 4-6 structurally at the model's wrist angles.
-        let wrist = model.wrist();
-        for k in 0..3 {
-            let j = &mut urdf.joints[joint_of_name[3 + k]].joint;
-            j.limit_axes.remove(JointAxesMask::ANG_X);
-            j.lock_axes(JointAxesMask::ANG_X);
-            j.local_frame1 *= Pose::rotation(Vector::X * wrist[k] as f32);
-        }
-        // Geometry changes already applied to the model.
-        for ch in model.changes() {
-            let j = &mut urdf.joints[joint_of_name[ch.joint]].joint;
-            j.local_frame1.translation = to_pose(&ch.new_origin).translation;
-        }
-
-        let mut world = PhysicsWorld::new();
-        world.gravity = Vector::new(0.0, 0.0, -9.81);
-        world.integration_parameters.dt = (CONTROL_CYCLE / servo.substeps as f64) as f32;
-        world.integration_parameters.num_solver_iterations = servo.solver_iterations;
-        let handles = urdf.insert_using_multibody_joints(
-            &mut world.bodies,
-            &mut world.colliders,
-            &mut world.multibody_joints,
-            UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
-        );
-        let bodies: [RigidBodyHandle; 9] =
-            std::array::from_fn(|k| handles.links[link_of_name[k]].body);
-        let mut chain_links = [0usize; 8];
-        let mut handle = None;
-        for k in 0..8 {
-            let h = handles.joints[joint_of_name[k]].joint.ok_or_else(|| {
-                structure(format!(
-                    "joint `{}` could not be made a multibody joint",
-                    JOINT_NAMES[k]
-                ))
-            })?;
-            let (_, link_id) = world
-                .multibody_joints
-                .get(h)
-                .ok_or_else(|| structure("multibody lost".into()))?;
-            chain_links[k] = link_id;
-            if k == 1 {
-                handle = Some(h);
-            }
-        }
-        let handle = handle.expect("joint 2 handle set above");
+        let (mut urdf, robot) = load_urdf(&path)?;
+        let names = ChainIndices::find(&urdf, &robot, &path)?;
+        hold_wrist_and_apply_changes(&mut urdf, &model, &names.joint_of_name);
+        let built = build_world(urdf, &servo, &names, &path)?;
 
         let mut arm = RapierArm {
-            world,
-            handle,
-            joint_links: [chain_links[0], chain_links[1], chain_links[2]],
-            chain_links,
-            bodies,
+            world: built.world,
+            handle: built.handle,
+            joint_links: [
+                built.chain_links[0],
+                built.chain_links[1],
+                built.chain_links[2],
+            ],
+            chain_links: built.chain_links,
+            bodies: built.bodies,
             model,
             safety,
             limits,
@@ -523,4 +343,165 @@ impl Rig for RapierArm {
     fn elapsed(&self) -> f64 {
         self.elapsed
     }
+}
+
+/// A structural problem of the URDF at `path`, found while loading it into rapier.
+fn structure(path: &Path, problem: String) -> RigError {
+    RigError::Geometry(RobotError::Structure {
+        path: path.to_path_buf(),
+        problem,
+    })
+}
+
+/// Read the URDF into rapier's loader, without colliders.
+fn load_urdf(path: &Path) -> Result<(UrdfRobot, urdf_rs::Robot), RigError> {
+    let options = UrdfLoaderOptions {
+        make_roots_fixed: true,
+        rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+        // No colliders: the URDF's inertials give the mass, self-contacts are off, and the
+        // safety zones live outside the physics world (parry3d in `safety`), so colliders
+        // would only cost their bounding-box and CCD updates every substep (about 10% of a
+        // rapier run).
+        create_colliders_from_collision_shapes: false,
+        create_colliders_from_visual_shapes: false,
+        ..Default::default()
+    };
+    UrdfRobot::from_file(path, options, None).map_err(|e| {
+        RigError::Geometry(RobotError::Parse {
+            path: path.to_path_buf(),
+            message: format!("{e:#}"),
+        })
+    })
+}
+
+/// Which rapier link and joint is which of ours: the loader's index of each of [`LINK_NAMES`]
+/// and [`JOINT_NAMES`].
+struct ChainIndices {
+    link_of_name: [usize; 9],
+    joint_of_name: [usize; 8],
+}
+
+impl ChainIndices {
+    fn find(urdf: &UrdfRobot, robot: &urdf_rs::Robot, path: &Path) -> Result<Self, RigError> {
+        let mut link_of_name = [usize::MAX; 9];
+        for (i, l) in urdf.links.iter().enumerate() {
+            if let Some(k) = LINK_NAMES
+                .iter()
+                .position(|n| *n == robot.links[l.urdf_link_index].name)
+            {
+                link_of_name[k] = i;
+            }
+        }
+        let mut joint_of_name = [usize::MAX; 8];
+        for (i, j) in urdf.joints.iter().enumerate() {
+            if let Some(k) = JOINT_NAMES
+                .iter()
+                .position(|n| *n == robot.joints[j.urdf_joint_index].name)
+            {
+                joint_of_name[k] = i;
+            }
+        }
+        if let Some(k) = link_of_name.iter().position(|&v| v == usize::MAX) {
+            return Err(structure(
+                path,
+                format!("link `{}` missing after loading into rapier", LINK_NAMES[k]),
+            ));
+        }
+        if let Some(k) = joint_of_name.iter().position(|&v| v == usize::MAX) {
+            return Err(structure(
+                path,
+                format!(
+                    "joint `{}` missing after loading into rapier",
+                    JOINT_NAMES[k]
+                ),
+            ));
+        }
+        Ok(ChainIndices {
+            link_of_name,
+            joint_of_name,
+        })
+    }
+}
+
+/// Hold the wrist rigid (lock joints 4-6 structurally at the model's wrist angles) and apply the
+/// geometry changes already applied to the model.
+fn hold_wrist_and_apply_changes(
+    urdf: &mut UrdfRobot,
+    model: &ArmModel,
+    joint_of_name: &[usize; 8],
+) {
+    let wrist = model.wrist();
+    for k in 0..3 {
+        let j = &mut urdf.joints[joint_of_name[3 + k]].joint;
+        j.limit_axes.remove(JointAxesMask::ANG_X);
+        j.lock_axes(JointAxesMask::ANG_X);
+        j.local_frame1 *= Pose::rotation(Vector::X * wrist[k] as f32);
+    }
+    for ch in model.changes() {
+        let j = &mut urdf.joints[joint_of_name[ch.joint]].joint;
+        j.local_frame1.translation = to_pose(&ch.new_origin).translation;
+    }
+}
+
+/// The physics world holding the arm as a multibody, and the handles of its parts.
+struct BuiltWorld {
+    world: PhysicsWorld,
+    /// Multibody handle (that of joint 2's link).
+    handle: MultibodyJointHandle,
+    /// Multibody link id of each joint in [`JOINT_NAMES`].
+    chain_links: [usize; 8],
+    /// Rigid-body handle of each link in [`LINK_NAMES`].
+    bodies: [RigidBodyHandle; 9],
+}
+
+/// Insert the arm into a new physics world with gravity, stepped `servo.substeps` times per
+/// control cycle.
+fn build_world(
+    urdf: UrdfRobot,
+    servo: &ServoConfig,
+    names: &ChainIndices,
+    path: &Path,
+) -> Result<BuiltWorld, RigError> {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::new(0.0, 0.0, -9.81);
+    world.integration_parameters.dt = (CONTROL_CYCLE / servo.substeps as f64) as f32;
+    world.integration_parameters.num_solver_iterations = servo.solver_iterations;
+    let handles = urdf.insert_using_multibody_joints(
+        &mut world.bodies,
+        &mut world.colliders,
+        &mut world.multibody_joints,
+        UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+    );
+    let bodies: [RigidBodyHandle; 9] =
+        std::array::from_fn(|k| handles.links[names.link_of_name[k]].body);
+    let mut chain_links = [0usize; 8];
+    let mut handle = None;
+    for k in 0..8 {
+        let h = handles.joints[names.joint_of_name[k]]
+            .joint
+            .ok_or_else(|| {
+                structure(
+                    path,
+                    format!(
+                        "joint `{}` could not be made a multibody joint",
+                        JOINT_NAMES[k]
+                    ),
+                )
+            })?;
+        let (_, link_id) = world
+            .multibody_joints
+            .get(h)
+            .ok_or_else(|| structure(path, "multibody lost".into()))?;
+        chain_links[k] = link_id;
+        if k == 1 {
+            handle = Some(h);
+        }
+    }
+    let handle = handle.expect("joint 2 handle set above");
+    Ok(BuiltWorld {
+        world,
+        handle,
+        chain_links,
+        bodies,
+    })
 }

@@ -1,0 +1,94 @@
+//! The kinematic arm: a fast [`Rig`] whose moves reach the commanded angles exactly and
+//! instantaneously in wall time (their simulated duration is the trajectory's).
+
+use crate::rig::{MoveReport, Rig, RigError, verify_fresh};
+use crate::robot::{ArmModel, GeometryChange, Joints, MotionLimits, Segment};
+use crate::safety::{CheckedMotion, SafetyChecker};
+use nalgebra::Point3;
+
+/// The kinematic arm: the commanded angles are reached exactly. The watchdog still runs on
+/// every 20 ms setpoint of the move.
+pub struct KinematicArm {
+    model: ArmModel,
+    safety: SafetyChecker,
+    limits: MotionLimits,
+    q: Joints,
+    lamp: bool,
+    elapsed: f64,
+}
+
+impl KinematicArm {
+    pub fn new(
+        model: ArmModel,
+        safety: SafetyChecker,
+        limits: MotionLimits,
+        start: Joints,
+    ) -> Result<Self, RigError> {
+        model.check_limits(&start).map_err(|e| {
+            RigError::Rejected(crate::safety::Rejection::joint_limit(e.to_string(), 0.0))
+        })?;
+        Ok(KinematicArm {
+            model,
+            safety,
+            limits,
+            q: start,
+            lamp: true,
+            elapsed: 0.0,
+        })
+    }
+}
+
+impl Rig for KinematicArm {
+    fn name(&self) -> &'static str {
+        "kinematic"
+    }
+    fn model(&self) -> &ArmModel {
+        &self.model
+    }
+    fn motion_limits(&self) -> MotionLimits {
+        self.limits
+    }
+    fn safety(&self) -> &SafetyChecker {
+        &self.safety
+    }
+    fn encoders(&mut self) -> Result<Joints, RigError> {
+        Ok(self.q)
+    }
+    fn execute(&mut self, motion: &CheckedMotion) -> Result<MoveReport, RigError> {
+        verify_fresh(&self.model, &self.q, motion)?;
+        let tr = motion.trajectory();
+        let cycles = tr.cycles();
+        for k in 1..=cycles {
+            let q = tr.setpoint(k);
+            if let Err(v) = self.safety.watch(&self.model, &q) {
+                // Hold at the last safe setpoint.
+                self.q = tr.setpoint(k - 1);
+                self.elapsed += (k as f64) * crate::robot::trajectory::CONTROL_CYCLE;
+                return Err(RigError::Watchdog(Box::new(v)));
+            }
+        }
+        self.q = tr.to;
+        self.elapsed += tr.duration();
+        Ok(MoveReport {
+            joints: self.q,
+            duration: tr.duration(),
+            cycles,
+        })
+    }
+    fn lamp_truth(&mut self) -> Result<Point3<f64>, RigError> {
+        Ok(self.model.lamp_position(&self.q))
+    }
+    fn set_lamp(&mut self, on: bool) -> Result<(), RigError> {
+        self.lamp = on;
+        Ok(())
+    }
+    fn lamp_on(&self) -> bool {
+        self.lamp
+    }
+    fn change_segment(&mut self, segment: Segment, delta: f64) -> Result<GeometryChange, RigError> {
+        Ok(self.model.change_segment(segment, delta)?)
+    }
+    fn elapsed(&self) -> f64 {
+        self.elapsed
+    }
+}
