@@ -307,9 +307,10 @@ impl Scenario {
                 other => e("learner", other.to_string()),
             };
         }
-        self.cameras
-            .validate()
-            .map_err(|m| (format!("cameras.{}", first_word(&m)), m))?;
+        self.cameras.validate().map_err(|e| {
+            let e = e.under("cameras");
+            (e.key, e.reason)
+        })?;
         self.safety
             .validate()
             .map_err(|m| (format!("safety.{}", first_word(&m)), m))?;

@@ -6,8 +6,8 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector2, Vector3
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use visuomotor::camera::*;
-use visuomotor::robot::{ArmModel, Joints};
 use visuomotor::robot::rest_pose;
+use visuomotor::robot::{ArmModel, Joints};
 
 const SHOULDER: Point3<f64> = Point3::new(0.0, 0.0, 0.6718);
 
@@ -73,8 +73,12 @@ fn default_config_validates_and_names_bad_keys() {
 
     let mut bad = c.clone();
     bad.cameras[1].focal_px = [740.0, -1.0];
+    let e = bad.validate().unwrap_err();
     assert_eq!(
-        bad.validate().unwrap_err().split(" (").next().unwrap(),
+        format!("{} {}", e.key, e.reason)
+            .split(" (")
+            .next()
+            .unwrap(),
         "cameras[1].focal_px must be positive"
     );
     let mut bad = c.clone();
@@ -82,18 +86,25 @@ fn default_config_validates_and_names_bad_keys() {
     assert!(
         bad.validate()
             .unwrap_err()
+            .to_string()
             .starts_with("cameras[0].look_at")
     );
     let mut bad = c.clone();
     bad.cameras[0].up = [1.0, 0.0, 0.0];
     bad.cameras[0].position = [3.0, 0.0, 0.0];
     bad.cameras[0].look_at = [0.0, 0.0, 0.0];
-    assert!(bad.validate().unwrap_err().starts_with("cameras[0].up"));
+    assert!(
+        bad.validate()
+            .unwrap_err()
+            .to_string()
+            .starts_with("cameras[0].up")
+    );
     let mut bad = c.clone();
     bad.detector.max_set_size = 1;
     assert!(
         bad.validate()
             .unwrap_err()
+            .to_string()
             .starts_with("detector.max_set_size")
     );
     let mut bad = c.clone();
@@ -101,6 +112,7 @@ fn default_config_validates_and_names_bad_keys() {
     assert!(
         StereoCameras::new(bad)
             .unwrap_err()
+            .to_string()
             .starts_with("noise.sigma")
     );
 }
@@ -574,7 +586,7 @@ fn full_frame_and_region_renders_give_the_same_detection() {
                 .detector()
                 .detect(k, &[full], || {
                     off_called = true;
-                    Err("not needed".into())
+                    Err(CameraError::FrameSource("not needed".into()))
                 })
                 .unwrap();
             assert!(!off_called, "a clean lamp must not need the lamp-off frame");
@@ -762,7 +774,9 @@ fn detector_handles_bad_frames() {
         *v = 255;
     }
     let e = det
-        .detect(1, &[f], || Err("grabber timeout".into()))
+        .detect(1, &[f], || {
+            Err(CameraError::FrameSource("grabber timeout".into()))
+        })
         .unwrap_err();
     assert!(e.to_string().contains("grabber timeout"), "{e}");
 }

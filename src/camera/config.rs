@@ -5,6 +5,7 @@
 //! Units: metres for positions, pixels for intrinsics and image widths, 8-bit gray levels for
 //! brightness.
 
+use crate::validate::{ConfigError, all_finite, in_range, non_negative, positive};
 use serde::{Deserialize, Serialize};
 
 /// Number of cameras.
@@ -70,49 +71,44 @@ impl CameraConfig {
         }
     }
 
-    /// Check the values; errors name the key with the given prefix (e.g. `cameras[1]`).
-    pub fn validate(&self, prefix: &str) -> Result<(), String> {
+    /// Check the values; the error's key is relative to this camera's table (`focal_px`; the
+    /// rig's [`StereoConfig::validate`] puts `cameras[1].` in front).
+    pub fn validate(&self) -> Result<(), ConfigError> {
         if self.width == 0 || self.width > 8192 {
-            return Err(format!(
-                "{prefix}.width must be in 1..=8192 (got {})",
-                self.width
+            return Err(ConfigError::new(
+                "width",
+                format!("must be in 1..=8192 (got {})", self.width),
             ));
         }
         if self.height == 0 || self.height > 8192 {
-            return Err(format!(
-                "{prefix}.height must be in 1..=8192 (got {})",
-                self.height
+            return Err(ConfigError::new(
+                "height",
+                format!("must be in 1..=8192 (got {})", self.height),
             ));
         }
         if !self.focal_px.iter().all(|f| f.is_finite() && *f > 0.0) {
-            return Err(format!(
-                "{prefix}.focal_px must be positive (got {:?})",
-                self.focal_px
+            return Err(ConfigError::new(
+                "focal_px",
+                format!("must be positive (got {:?})", self.focal_px),
             ));
         }
-        if !self.principal_point.iter().all(|c| c.is_finite()) {
-            return Err(format!("{prefix}.principal_point must be finite"));
-        }
+        all_finite("principal_point", &self.principal_point)?;
         for (name, v) in [
             ("position", &self.position),
             ("look_at", &self.look_at),
             ("up", &self.up),
         ] {
-            if !v.iter().all(|c| c.is_finite()) {
-                return Err(format!("{prefix}.{name} must be finite (got {v:?})"));
-            }
+            all_finite(name, v)?;
         }
         let d: Vec<f64> = (0..3).map(|i| self.look_at[i] - self.position[i]).collect();
         let dn = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         if dn < 1e-6 {
-            return Err(format!(
-                "{prefix}.look_at must differ from {prefix}.position"
-            ));
+            return Err(ConfigError::new("look_at", "must differ from position"));
         }
         let u = self.up;
         let un = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
         if un < 1e-9 {
-            return Err(format!("{prefix}.up must be non-zero"));
+            return Err(ConfigError::new("up", "must be non-zero"));
         }
         let cross = [
             d[1] * u[2] - d[2] * u[1],
@@ -121,8 +117,9 @@ impl CameraConfig {
         ];
         let cn = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
         if cn < 1e-3 * dn * un {
-            return Err(format!(
-                "{prefix}.up must not be parallel to the viewing direction (look_at - position)"
+            return Err(ConfigError::new(
+                "up",
+                "must not be parallel to the viewing direction (look_at - position)",
             ));
         }
         Ok(())
@@ -161,6 +158,20 @@ impl Default for LampConfig {
     }
 }
 
+impl LampConfig {
+    /// Check the values; the error's key is relative to the `lamp` table (`radius`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !(self.radius.is_finite() && self.radius > 0.0 && self.radius < 0.1) {
+            return Err(ConfigError::new(
+                "radius",
+                format!("must be in (0, 0.1) m (got {})", self.radius),
+            ));
+        }
+        positive("radiance", self.radiance)?;
+        in_range("blur_px", self.blur_px, 0.0, 20.0)
+    }
+}
+
 /// Background and sensor noise.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -185,6 +196,15 @@ impl Default for NoiseConfig {
             sigma: 2.0,
             arm_contrast: 40.0,
         }
+    }
+}
+
+impl NoiseConfig {
+    /// Check the values; the error's key is relative to the `noise` table (`sigma`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        in_range("background", self.background, 0.0, 255.0)?;
+        in_range("sigma", self.sigma, 0.0, 100.0)?;
+        in_range("arm_contrast", self.arm_contrast, 0.0, 255.0)
     }
 }
 
@@ -232,31 +252,23 @@ impl Default for DetectorConfig {
 }
 
 impl DetectorConfig {
-    /// Check the values; errors name the key with the given prefix (e.g. `detector`).
-    pub fn validate(&self, prefix: &str) -> Result<(), String> {
+    /// Check the values; the error's key is relative to the `detector` table
+    /// (`max_set_size`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
         if self.min_set_size == 0 {
-            return Err(format!("{prefix}.min_set_size must be at least 1"));
+            return Err(ConfigError::new("min_set_size", "must be at least 1"));
         }
         if self.max_set_size < self.min_set_size {
-            return Err(format!(
-                "{prefix}.max_set_size ({}) must be at least {prefix}.min_set_size ({})",
-                self.max_set_size, self.min_set_size
+            return Err(ConfigError::new(
+                "max_set_size",
+                format!(
+                    "must be at least min_set_size ({}), got {}",
+                    self.min_set_size, self.max_set_size
+                ),
             ));
         }
-        if !(self.min_covering.is_finite() && self.min_covering >= 0.0 && self.min_covering <= 1.0)
-        {
-            return Err(format!(
-                "{prefix}.min_covering must be in [0, 1] (got {})",
-                self.min_covering
-            ));
-        }
-        if !(self.min_on_off_difference.is_finite() && self.min_on_off_difference >= 0.0) {
-            return Err(format!(
-                "{prefix}.min_on_off_difference must be non-negative (got {})",
-                self.min_on_off_difference
-            ));
-        }
-        Ok(())
+        in_range("min_covering", self.min_covering, 0.0, 1.0)?;
+        non_negative("min_on_off_difference", self.min_on_off_difference)
     }
 }
 
@@ -287,47 +299,16 @@ impl Default for StereoConfig {
 }
 
 impl StereoConfig {
-    /// Check every value; the error names the bad key, e.g. "cameras[1].focal_px must be
-    /// positive".
-    pub fn validate(&self) -> Result<(), String> {
+    /// Check every value; the error's key is relative to the rig's table (in a scenario file
+    /// the `[cameras]` table): `cameras[1].focal_px` (the second `[[cameras.cameras]]`),
+    /// `noise.sigma`, `detector.max_set_size`.
+    pub fn validate(&self) -> Result<(), ConfigError> {
         for (k, c) in self.cameras.iter().enumerate() {
-            c.validate(&format!("cameras[{k}]"))?;
+            c.validate()
+                .map_err(|e| e.under(&format!("cameras[{k}]")))?;
         }
-        let l = &self.lamp;
-        if !(l.radius.is_finite() && l.radius > 0.0 && l.radius < 0.1) {
-            return Err(format!(
-                "lamp.radius must be in (0, 0.1) m (got {})",
-                l.radius
-            ));
-        }
-        if !(l.radiance.is_finite() && l.radiance > 0.0) {
-            return Err(format!(
-                "lamp.radiance must be positive (got {})",
-                l.radiance
-            ));
-        }
-        if !(l.blur_px.is_finite() && l.blur_px >= 0.0 && l.blur_px <= 20.0) {
-            return Err(format!(
-                "lamp.blur_px must be in [0, 20] (got {})",
-                l.blur_px
-            ));
-        }
-        let n = &self.noise;
-        if !(n.background.is_finite() && (0.0..=255.0).contains(&n.background)) {
-            return Err(format!(
-                "noise.background must be in [0, 255] (got {})",
-                n.background
-            ));
-        }
-        if !(n.sigma.is_finite() && n.sigma >= 0.0 && n.sigma <= 100.0) {
-            return Err(format!("noise.sigma must be in [0, 100] (got {})", n.sigma));
-        }
-        if !(n.arm_contrast.is_finite() && (0.0..=255.0).contains(&n.arm_contrast)) {
-            return Err(format!(
-                "noise.arm_contrast must be in [0, 255] (got {})",
-                n.arm_contrast
-            ));
-        }
-        self.detector.validate("detector")
+        self.lamp.validate().map_err(|e| e.under("lamp"))?;
+        self.noise.validate().map_err(|e| e.under("noise"))?;
+        self.detector.validate().map_err(|e| e.under("detector"))
     }
 }

@@ -25,6 +25,7 @@
 //! brighter than a dimmed lamp is then masked, and the lamp is reported where it is.
 
 use super::config::DetectorConfig;
+use super::error::CameraError;
 use super::frame::Frame;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -197,10 +198,11 @@ impl Detector {
 
     /// Detect the lamp in `on` (disjoint regions of one camera's lamp-on image; a single full
     /// frame from a hardware source). `off` supplies the same regions with the lamp off and is
-    /// called only in dubious cases. `camera` is used to label errors.
+    /// called only in dubious cases; its error (e.g. [`CameraError::FrameSource`]) is reported
+    /// as [`DetectError::BadFrame`]. `camera` is used to label errors.
     pub fn detect<F>(&self, camera: usize, on: &[Frame], off: F) -> Result<Detection, DetectError>
     where
-        F: FnOnce() -> Result<Vec<Frame>, String>,
+        F: FnOnce() -> Result<Vec<Frame>, CameraError>,
     {
         let bad = |problem: String| DetectError::BadFrame { camera, problem };
         if let Some(f) = on.iter().find(|f| !f.is_consistent()) {

@@ -1,0 +1,257 @@
+//! Observing the lamp: the region render that the detector searches (with the full-frame
+//! fallback described in the module docs of [`crate::camera`]), and the full-frame render.
+
+use super::frame::{Rect, merge_rects};
+use super::occlusion::{PosedShape, arm_shading, posed_shapes, shade_at};
+use super::render::{Spot, region_frame, render_full_over, render_region_float, to_u8};
+use super::{DetectError, Detection, Frame, NUM_CAMERAS, PinholeCamera, StereoCameras};
+use crate::robot::{ArmModel, Joints};
+use nalgebra::{Point3, Vector4};
+use rand::Rng;
+
+/// A pixel of the region render that was ray cast against the arm: (index of its region, index
+/// in the region, the arm's shade there).
+type ShadedPixel = (usize, usize, f32);
+
+/// One camera's region render: the merged rectangles around the spots, the spots (the lamp's
+/// first, then the reflexes) and the render settings.
+struct Regions<'a> {
+    cam: &'a PinholeCamera,
+    shapes: &'a [PosedShape<'a>],
+    rects: Vec<Rect>,
+    spots: Vec<Spot>,
+    /// Background (gray levels).
+    bg: f64,
+    /// Sensor noise (gray levels).
+    sigma: f64,
+    /// The arm's contrast over the background (gray levels).
+    arm: f32,
+}
+
+impl Regions<'_> {
+    /// Every region's gray levels before rounding, with `spots` and fresh noise from `rng`.
+    fn render(&self, spots: &[Spot], rng: &mut impl Rng) -> Vec<Vec<f32>> {
+        let (w, h) = (self.cam.width, self.cam.height);
+        self.rects
+            .iter()
+            .map(|r| render_region_float(r, w, h, spots, self.bg, self.sigma, rng))
+            .collect()
+    }
+
+    /// The arm's faint image adds at most `arm` gray levels, so only pixels within `arm` of
+    /// the regions' maximum could join the brightest set; saturated ones stay saturated.
+    /// Only those are ray cast and shaded, and they get the values the full-frame render
+    /// would give them.
+    fn shade_brightest(&self, on_f: &mut [Vec<f32>], region_max: f64) -> Vec<ShadedPixel> {
+        let arm = self.arm;
+        let mut shaded: Vec<ShadedPixel> = Vec::new();
+        if arm > 0.0 {
+            let threshold = region_max as f32 - 0.5 - 1e-3 - arm;
+            for (ri, (r, buf)) in self.rects.iter().zip(on_f.iter_mut()).enumerate() {
+                let rw = r.x_max - r.x_min + 1;
+                for (i, v) in buf.iter_mut().enumerate() {
+                    if *v >= threshold && to_u8(*v) < 255 {
+                        let (x, y) = (r.x_min + i as u32 % rw, r.y_min + i as u32 / rw);
+                        let shade = shade_at(self.cam, self.shapes, x, y);
+                        if shade > 0.0 {
+                            *v += arm * shade;
+                        }
+                        shaded.push((ri, i, shade));
+                    }
+                }
+            }
+        }
+        shaded
+    }
+
+    /// The lamp-off frame of the regions. The detector reads it at the brightest set's pixels
+    /// only: give those the arm's shade.
+    fn lamp_off(&self, on: &[Frame], shaded: &[ShadedPixel], rng: &mut impl Rng) -> Vec<Frame> {
+        let arm = self.arm;
+        let mut off_f: Vec<Vec<f32>> = self.render(&self.spots[1..], rng);
+        if arm > 0.0 {
+            let beta_on = on.iter().flat_map(|f| f.data.iter().copied()).max();
+            for (ri, (r, f)) in self.rects.iter().zip(on).enumerate() {
+                for (i, _) in f
+                    .data
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| Some(**v) == beta_on)
+                {
+                    let shade = shaded
+                        .iter()
+                        .find(|s| s.0 == ri && s.1 == i)
+                        .map(|s| s.2)
+                        .unwrap_or_else(|| {
+                            let rw = r.x_max - r.x_min + 1;
+                            shade_at(
+                                self.cam,
+                                self.shapes,
+                                r.x_min + i as u32 % rw,
+                                r.y_min + i as u32 / rw,
+                            )
+                        });
+                    off_f[ri][i] += arm * shade;
+                }
+            }
+        }
+        self.rects
+            .iter()
+            .zip(&off_f)
+            .map(|(r, b)| region_frame(r, b))
+            .collect()
+    }
+}
+
+impl StereoCameras {
+    /// One stereo observation: `u = (u1, u2, u3, u4)` in pixels, or the first camera's failure.
+    ///
+    /// `lamp` is the lamp's true position (m, base frame; from the rig); `model` and `joints`
+    /// pose the links that may hide it. The lamp-off frame needed by dubious cases is rendered
+    /// with fresh noise from `rng`.
+    pub fn observe(
+        &self,
+        model: &ArmModel,
+        joints: &Joints,
+        lamp: &Point3<f64>,
+        rng: &mut impl Rng,
+    ) -> Result<Vector4<f64>, DetectError> {
+        let [a, b] = self.observe_detailed(model, joints, lamp, rng)?;
+        Ok(Vector4::new(
+            a.position.x,
+            a.position.y,
+            b.position.x,
+            b.position.y,
+        ))
+    }
+
+    /// [`StereoCameras::observe`] with the detector's details for both cameras.
+    pub fn observe_detailed(
+        &self,
+        model: &ArmModel,
+        joints: &Joints,
+        lamp: &Point3<f64>,
+        rng: &mut impl Rng,
+    ) -> Result<[Detection; NUM_CAMERAS], DetectError> {
+        let poses = model.link_poses(joints);
+        let shapes = posed_shapes(model, &poses);
+        let a = self.observe_with(0, &shapes, lamp, rng)?;
+        let b = self.observe_with(1, &shapes, lamp, rng)?;
+        Ok([a, b])
+    }
+
+    /// One camera's observation.
+    pub fn observe_camera(
+        &self,
+        k: usize,
+        model: &ArmModel,
+        joints: &Joints,
+        lamp: &Point3<f64>,
+        rng: &mut impl Rng,
+    ) -> Result<Detection, DetectError> {
+        let poses = model.link_poses(joints);
+        self.observe_with(k, &posed_shapes(model, &poses), lamp, rng)
+    }
+
+    /// One camera's observation for shapes already posed: the region render, or the full frame
+    /// when the regions may not hold the brightest pixels.
+    fn observe_with(
+        &self,
+        k: usize,
+        shapes: &[PosedShape],
+        lamp: &Point3<f64>,
+        rng: &mut impl Rng,
+    ) -> Result<Detection, DetectError> {
+        let uv = self
+            .visible_with(k, shapes, lamp)
+            .map_err(|cause| DetectError::NotVisible { camera: k, cause })?;
+        let cam = &self.actual[k];
+        let (w, h) = (cam.width, cam.height);
+        let lamp_spot = self.lamp_spot(k, lamp, uv);
+        let mut spots: Vec<Spot> = Vec::with_capacity(1 + self.disturbances.reflexes[k].len());
+        spots.push(lamp_spot);
+        spots.extend(self.reflex_spots(k));
+        let rects: Vec<Rect> = merge_rects(spots.iter().filter_map(|s| s.rect(w, h)).collect());
+        let regions = Regions {
+            cam,
+            shapes,
+            rects,
+            spots,
+            bg: self.config.noise.background,
+            sigma: self.disturbances.noise_sigma,
+            arm: self.config.noise.arm_contrast as f32,
+        };
+        let mut on_f: Vec<Vec<f32>> = regions.render(&regions.spots, rng);
+        let region_max = on_f
+            .iter()
+            .flat_map(|b| b.iter().map(|&v| to_u8(v)))
+            .max()
+            .unwrap_or(0) as f64;
+        let ceiling = regions.bg + self.config.noise.arm_contrast + 6.0 * regions.sigma + 1.0;
+        if region_max <= ceiling {
+            // The regions may not hold the frame's brightest pixels: search the full frame.
+            let on_full = self.render_full_with(k, shapes, lamp, true, rng);
+            return self.detector.detect(k, &[on_full], || {
+                Ok(vec![self.render_full_with(k, shapes, lamp, false, rng)])
+            });
+        }
+        let shaded = regions.shade_brightest(&mut on_f, region_max);
+        let on: Vec<Frame> = regions
+            .rects
+            .iter()
+            .zip(&on_f)
+            .map(|(r, b)| region_frame(r, b))
+            .collect();
+        self.detector
+            .detect(k, &on, || Ok(regions.lamp_off(&on, &shaded, rng)))
+    }
+
+    /// Render camera `k`'s whole frame: background, the arm's shaded silhouette, the lamp (if
+    /// `lamp_on` and visible), reflexes and noise.
+    pub fn render_full(
+        &self,
+        k: usize,
+        model: &ArmModel,
+        joints: &Joints,
+        lamp: &Point3<f64>,
+        lamp_on: bool,
+        rng: &mut impl Rng,
+    ) -> Frame {
+        let poses = model.link_poses(joints);
+        self.render_full_with(k, &posed_shapes(model, &poses), lamp, lamp_on, rng)
+    }
+
+    /// [`StereoCameras::render_full`] for shapes already posed.
+    pub(super) fn render_full_with(
+        &self,
+        k: usize,
+        shapes: &[PosedShape],
+        lamp: &Point3<f64>,
+        lamp_on: bool,
+        rng: &mut impl Rng,
+    ) -> Frame {
+        let cam = &self.actual[k];
+        let bg = self.config.noise.background as f32;
+        let arm = self.config.noise.arm_contrast as f32;
+        let base: Vec<f32> = if arm > 0.0 {
+            arm_shading(cam, shapes)
+                .into_iter()
+                .map(|s| bg + arm * s)
+                .collect()
+        } else {
+            vec![bg; cam.width as usize * cam.height as usize]
+        };
+        let mut spots: Vec<Spot> = self.reflex_spots(k).collect();
+        if lamp_on && let Ok(uv) = self.visible_with(k, shapes, lamp) {
+            spots.push(self.lamp_spot(k, lamp, uv));
+        }
+        render_full_over(
+            base,
+            cam.width,
+            cam.height,
+            &spots,
+            self.disturbances.noise_sigma,
+            rng,
+        )
+    }
+}
