@@ -4,9 +4,8 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use visuomotor::rig::move_to;
-use visuomotor::robot::{ArmModel, Joints, MotionLimits};
+use visuomotor::robot::{ArmModel, Joints, MotionLimits, rest_pose};
 use visuomotor::safety::{SafetyChecker, SafetyConfig};
-use visuomotor::robot::rest_pose;
 use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig};
 
 fn moves(c: &mut Criterion) {

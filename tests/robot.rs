@@ -4,9 +4,10 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use visuomotor::rig::{Rig, RigError, move_to};
-use visuomotor::robot::{ArmModel, Joints, LAMP_LINK, MotionLimits, Segment, dh_wrist_and_tool};
+use visuomotor::robot::{
+    ArmModel, Joints, LAMP_LINK, MotionLimits, Segment, dh_wrist_and_tool, rest_pose,
+};
 use visuomotor::safety::{SafetyChecker, SafetyConfig};
-use visuomotor::robot::rest_pose;
 use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig};
 
 fn rapier_arm(model: ArmModel) -> RapierArm {
