@@ -307,18 +307,20 @@ impl Scenario {
                 other => e("learner", other.to_string()),
             };
         }
-        self.cameras
-            .validate()
-            .map_err(|m| (format!("cameras.{}", first_word(&m)), m))?;
+        self.cameras.validate().map_err(|e| {
+            let e = e.under("cameras");
+            (e.key, e.reason)
+        })?;
         self.safety
             .validate()
             .map_err(|m| (format!("safety.{}", first_word(&m)), m))?;
         self.sampler
             .validate()
             .map_err(|m| (format!("sampler.{}", first_word(&m)), m))?;
-        self.servo
-            .validate()
-            .map_err(|m| (format!("servo.{}", first_word(&m)), m))?;
+        self.servo.validate().map_err(|e| {
+            let e = e.under("servo");
+            (e.key, e.reason)
+        })?;
         for j in 0..3 {
             for (name, v) in [
                 ("max_velocity", self.motion.max_velocity[j]),
