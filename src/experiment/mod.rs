@@ -349,11 +349,11 @@ pub type RunOutcome = (String, RunSummary, Option<RunSummary>);
 
 /// Run one scenario (no sweep) with the learner into `dir`, then, if `scn.oracle`, the oracle
 /// baseline on the same targets into `dir/oracle`. `oracle_progress` reports the oracle's trials.
-pub fn run_with_oracle(
+pub fn run_with_oracle<'a>(
     scn: &Scenario,
     dir: &Path,
-    control: RunControl,
-    oracle_observers: Vec<&mut dyn TrialObserver>,
+    control: RunControl<'a>,
+    oracle_observers: Vec<&'a mut dyn TrialObserver>,
 ) -> anyhow::Result<(RunSummary, Option<RunSummary>)> {
     let stop = control.stop;
     let summary = run(scn, dir, control)?;
