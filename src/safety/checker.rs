@@ -1,0 +1,116 @@
+//! The [`SafetyChecker`]: the zones of a configuration prepared for queries, and what it answers
+//! about a pose. The motion check is in `motion_check.rs`, the watchdog in `watchdog.rs`.
+
+use super::config::l_exempt;
+use super::geometry::{ParryPrimitive, Prepared, ZoneShape, lever_arms, to_pose};
+use super::{BoxZone, Proximity, SafetyConfig, Workspace};
+use crate::robot::{ArmModel, Joints, LINK_NAMES, NUM_LINKS};
+use nalgebra::Isometry3;
+
+/// Checks motions and watches moves. Cheap to clone; `check` and `watch` have no side effects.
+#[derive(Debug, Clone)]
+pub struct SafetyChecker {
+    pub(super) config: SafetyConfig,
+    pub(super) zones: Vec<ZoneShape>,
+    pub(super) exempt: [bool; NUM_LINKS],
+    pub(super) workspace: Workspace,
+}
+
+impl SafetyChecker {
+    /// A checker for `config`. Panics if the configuration is invalid: validate scenario input
+    /// with [`SafetyConfig::validate`] or use [`SafetyChecker::try_new`].
+    pub fn new(config: SafetyConfig) -> Self {
+        match Self::try_new(config) {
+            Ok(c) => c,
+            Err(e) => panic!("invalid safety configuration: {e}"),
+        }
+    }
+
+    /// A checker for `config`, or the validation error.
+    pub fn try_new(config: SafetyConfig) -> Result<Self, String> {
+        config.validate()?;
+        let zones = config.zones().iter().map(ZoneShape::new).collect();
+        let exempt = std::array::from_fn(|l| l_exempt(&config.exempt_links, l));
+        let workspace = Workspace(config.workspace);
+        Ok(SafetyChecker {
+            config,
+            zones,
+            exempt,
+            workspace,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SafetyConfig {
+        &self.config
+    }
+
+    /// The zones, in checking order.
+    pub fn zones(&self) -> Vec<BoxZone> {
+        self.config.zones()
+    }
+
+    /// The workspace segment.
+    pub fn workspace(&self) -> &Workspace {
+        &self.workspace
+    }
+
+    /// Whether a link is exempt from the zone checks.
+    pub fn is_exempt(&self, link: usize) -> bool {
+        self.exempt[link]
+    }
+
+    /// The checked shapes of the model. Built from the model on every call (no allocation per
+    /// shape, a few hundred nanoseconds), so a geometry change or a new wrist angle can never
+    /// leave the checker with stale geometry.
+    pub(super) fn prepare(&self, model: &ArmModel) -> Vec<Prepared> {
+        model
+            .shapes()
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| !self.exempt[s.link])
+            .map(|(index, s)| Prepared {
+                index,
+                link: s.link,
+                local: s.parry_local_pose(),
+                radius: s.primitive.bounding_radius(),
+                lever: lever_arms(model, s),
+                parry: ParryPrimitive::new(&s.primitive),
+            })
+            .collect()
+    }
+
+    /// The exact parry3d distance (m) of shape `p`, placed at `world`, from zone `z`; 0 when
+    /// touching or inside.
+    pub(super) fn exact_distance(
+        &self,
+        world: &Isometry3<f64>,
+        p: &Prepared,
+        z: &ZoneShape,
+    ) -> f64 {
+        parry3d::query::distance(&to_pose(world), p.parry.shape(), &z.pose, &z.cuboid)
+            .map(|d| d.distance as f64)
+            .unwrap_or(0.0) // every pair here is supported; treat "unsupported" as touching
+    }
+
+    /// The checked link closest to a zone at pose `q` (exact parry3d distances).
+    pub fn proximity(&self, model: &ArmModel, q: &Joints) -> Option<Proximity> {
+        let poses = model.link_poses(q);
+        let mut best: Option<Proximity> = None;
+        for p in self.prepare(model) {
+            let world = poses[p.link] * p.local;
+            for z in &self.zones {
+                let d = self.exact_distance(&world, &p, z);
+                if best.as_ref().is_none_or(|b| d < b.distance) {
+                    best = Some(Proximity {
+                        distance: d,
+                        link: LINK_NAMES[p.link].to_string(),
+                        shape: model.shapes()[p.index].name.clone(),
+                        zone: z.name.clone(),
+                    });
+                }
+            }
+        }
+        best
+    }
+}
