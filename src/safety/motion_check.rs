@@ -6,6 +6,7 @@ use super::geometry::{Prepared, ZoneShape};
 use super::{CheckedMotion, PathReport, Rejection, RejectionKind, SafetyChecker};
 use crate::robot::trajectory::Trajectory;
 use crate::robot::{ArmModel, Joints, LINK_NAMES, MotionLimits};
+use nalgebra::Isometry3;
 
 impl SafetyChecker {
     /// Check a whole commanded motion from `from` to `to`: joint limits of the target, and every
@@ -37,77 +38,7 @@ impl SafetyChecker {
         model
             .check_limits(to)
             .map_err(|reason| Rejection::joint_limit(reason, 1.0))?;
-        let prepared = self.prepare(model);
-        let dq = to - from;
-        let adq = dq.abs();
-        // Largest displacement (m) of any point of each shape per unit of path progress.
-        let rate: Vec<f64> = prepared
-            .iter()
-            .map(|p| (0..3).map(|j| adq[j] * p.lever[j]).sum())
-            .collect();
-        let clearance = self.config.clearance;
-        let resolution = self.config.resolution;
-        let mut report = PathReport {
-            poses: 0,
-            exact_queries: 0,
-            min_distance: f64::INFINITY,
-        };
-        // Distance each shape-zone pair must keep: the clearance, or for a pair that starts
-        // closer (a servo that settled a little off its target) its start distance.
-        let nz = self.zones.len();
-        let mut required = vec![clearance; prepared.len() * nz];
-        let mut s = 0.0f64;
-        loop {
-            let q = from + dq * s;
-            let poses = model.link_poses(&q);
-            report.poses += 1;
-            let mut ds = f64::INFINITY;
-            let remaining = 1.0 - s;
-            for (i, (p, &k)) in prepared.iter().zip(&rate).enumerate() {
-                let world = poses[p.link] * p.local;
-                let c = world.translation.vector;
-                // Farthest this shape can move during the rest of the motion.
-                let reach = k * remaining;
-                for (zi, z) in self.zones.iter().enumerate() {
-                    let req = &mut required[i * nz + zi];
-                    let lb = z.point_distance(&c) - p.radius;
-                    let mut free = lb - *req;
-                    if free > reach {
-                        continue; // cannot come near this zone before the end
-                    }
-                    // The bounding sphere allows a step; refine only when it would be short.
-                    if free < 0.0 || free < 0.25 * reach {
-                        let d = self.exact_distance(&world, p, z);
-                        report.exact_queries += 1;
-                        report.min_distance = report.min_distance.min(d);
-                        if s == 0.0 && d < *req && d >= resolution {
-                            *req = d;
-                        }
-                        if d < *req {
-                            // Report where the path enters the zone, if it does, rather than
-                            // where it first came too close.
-                            let (d, s) = if d > 0.0 {
-                                self.entry_along(model, from, &dq, p, k, z, s)
-                                    .map_or((d, s), |se| (0.0, se))
-                            } else {
-                                (d, s)
-                            };
-                            return Err(self.zone_rejection(model, p, z, d, s));
-                        }
-                        free = d - *req;
-                        if free > reach {
-                            continue;
-                        }
-                    }
-                    ds = ds.min(free.max(resolution) / k);
-                }
-            }
-            // Every shape is safe for a displacement that covers [s, s + ds].
-            if s + ds >= 1.0 {
-                return Ok(report);
-            }
-            s += ds;
-        }
+        PathWalk::new(self, model, from, to).run()
     }
 
     /// Check one pose (joint limits and zones with the clearance), e.g. a sampled target.
@@ -117,12 +48,9 @@ impl SafetyChecker {
 
     /// Where (path fraction) shape `p`, moving at most `k` m per unit of path, first touches
     /// zone `z` after `s0`, to within `resolution`; `None` if it never does.
-    #[allow(clippy::too_many_arguments)]
     fn entry_along(
         &self,
-        model: &ArmModel,
-        from: &Joints,
-        dq: &Joints,
+        path: &JointPath,
         p: &Prepared,
         k: f64,
         z: &ZoneShape,
@@ -130,7 +58,7 @@ impl SafetyChecker {
     ) -> Option<f64> {
         let mut s = s0;
         loop {
-            let world = model.link_poses(&(from + dq * s))[p.link] * p.local;
+            let world = path.model.link_poses(&path.at(s))[p.link] * p.local;
             let d = self.exact_distance(&world, p, z);
             if d <= 0.0 {
                 return Some(s);
@@ -188,5 +116,146 @@ impl SafetyChecker {
             });
         }
         Ok(())
+    }
+}
+
+/// The straight joint-space path `q(s) = from + s dq` of one check, on one model.
+struct JointPath<'a> {
+    model: &'a ArmModel,
+    from: &'a Joints,
+    dq: Joints,
+}
+
+impl JointPath<'_> {
+    /// The joint angles at path fraction `s`.
+    fn at(&self, s: f64) -> Joints {
+        self.from + self.dq * s
+    }
+}
+
+/// One continuous check of a path: the checked shapes, how fast each may move, the distance each
+/// shape-zone pair must keep, and the statistics so far.
+struct PathWalk<'a> {
+    checker: &'a SafetyChecker,
+    path: JointPath<'a>,
+    prepared: Vec<Prepared>,
+    /// Largest displacement (m) of any point of each shape per unit of path progress.
+    rate: Vec<f64>,
+    /// Distance each shape-zone pair must keep (`[shape * zones + zone]`): the clearance, or for
+    /// a pair that starts closer (a servo that settled a little off its target) its start
+    /// distance.
+    required: Vec<f64>,
+    report: PathReport,
+}
+
+impl<'a> PathWalk<'a> {
+    fn new(checker: &'a SafetyChecker, model: &'a ArmModel, from: &'a Joints, to: &Joints) -> Self {
+        let prepared = checker.prepare(model);
+        let dq = to - from;
+        let adq = dq.abs();
+        // Largest displacement (m) of any point of each shape per unit of path progress.
+        let rate: Vec<f64> = prepared
+            .iter()
+            .map(|p| (0..3).map(|j| adq[j] * p.lever[j]).sum())
+            .collect();
+        let clearance = checker.config.clearance;
+        let report = PathReport {
+            poses: 0,
+            exact_queries: 0,
+            min_distance: f64::INFINITY,
+        };
+        let nz = checker.zones.len();
+        let required = vec![clearance; prepared.len() * nz];
+        PathWalk {
+            checker,
+            path: JointPath { model, from, dq },
+            prepared,
+            rate,
+            required,
+            report,
+        }
+    }
+
+    /// Walk from `s = 0` to the end of the path, each step as long as every shape allows.
+    fn run(mut self) -> Result<PathReport, Rejection> {
+        let mut s = 0.0f64;
+        loop {
+            let ds = self.step_at(s)?;
+            // Every shape is safe for a displacement that covers [s, s + ds].
+            if s + ds >= 1.0 {
+                return Ok(self.report);
+            }
+            s += ds;
+        }
+    }
+
+    /// Check the pose at path fraction `s`: how far (path fraction) every shape may advance from
+    /// it, or the rejection.
+    fn step_at(&mut self, s: f64) -> Result<f64, Rejection> {
+        let poses = self.path.model.link_poses(&self.path.at(s));
+        self.report.poses += 1;
+        let mut ds = f64::INFINITY;
+        let remaining = 1.0 - s;
+        for i in 0..self.prepared.len() {
+            let p = &self.prepared[i];
+            let world = poses[p.link] * p.local;
+            // Farthest this shape can move during the rest of the motion.
+            let reach = self.rate[i] * remaining;
+            for zi in 0..self.checker.zones.len() {
+                if let Some(step) = self.pair_step(i, zi, &world, s, reach)? {
+                    ds = ds.min(step);
+                }
+            }
+        }
+        Ok(ds)
+    }
+
+    /// Shape `i`, placed at `world` and able to move at most `reach` m during the rest of the
+    /// path, against zone `zi` at path fraction `s`: how far (path fraction) the pair allows the
+    /// walk to advance (`None`: the shape cannot come near the zone before the end), or the
+    /// rejection.
+    fn pair_step(
+        &mut self,
+        i: usize,
+        zi: usize,
+        world: &Isometry3<f64>,
+        s: f64,
+        reach: f64,
+    ) -> Result<Option<f64>, Rejection> {
+        let checker = self.checker;
+        let resolution = checker.config.resolution;
+        let (p, k, z) = (&self.prepared[i], self.rate[i], &checker.zones[zi]);
+        let req = &mut self.required[i * checker.zones.len() + zi];
+        let lb = z.point_distance(&world.translation.vector) - p.radius;
+        let mut free = lb - *req;
+        if free > reach {
+            return Ok(None); // cannot come near this zone before the end
+        }
+        // The bounding sphere allows a step; refine only when it would be short.
+        if free < 0.0 || free < 0.25 * reach {
+            let d = checker.exact_distance(world, p, z);
+            self.report.exact_queries += 1;
+            self.report.min_distance = self.report.min_distance.min(d);
+            if s == 0.0 && d < *req && d >= resolution {
+                *req = d;
+            }
+            if d < *req {
+                // Report where the path enters the zone, if it does, rather than
+                // where it first came too close.
+                let (d, s) = if d > 0.0 {
+                    checker
+                        .entry_along(&self.path, p, k, z, s)
+                        .map_or((d, s), |se| (0.0, se))
+                } else {
+                    (d, s)
+                };
+                return Err(checker.zone_rejection(self.path.model, p, z, d, s));
+            }
+            free = d - *req;
+            if free > reach {
+                return Ok(None);
+            }
+        }
+        Ok(Some(free.max(resolution) / k))
     }
 }
