@@ -310,12 +310,14 @@ impl Scenario {
         self.cameras
             .validate()
             .map_err(|m| (format!("cameras.{}", first_word(&m)), m))?;
-        self.safety
-            .validate()
-            .map_err(|m| (format!("safety.{}", first_word(&m)), m))?;
-        self.sampler
-            .validate()
-            .map_err(|m| (format!("sampler.{}", first_word(&m)), m))?;
+        self.safety.validate().map_err(|e| {
+            let e = e.under("safety");
+            (e.key, e.reason)
+        })?;
+        self.sampler.validate().map_err(|e| {
+            let e = e.under("sampler");
+            (e.key, e.reason)
+        })?;
         self.servo
             .validate()
             .map_err(|m| (format!("servo.{}", first_word(&m)), m))?;

@@ -214,7 +214,7 @@ fn defaults_validate_round_trip_through_toml_and_bad_keys_are_named() {
             "safety.workspace.radius",
         ),
     ] {
-        let e = c.validate().unwrap_err();
+        let e = c.validate().unwrap_err().under("safety").to_string();
         assert!(e.contains(key), "{e} should name {key}");
         assert!(SafetyChecker::try_new(c).is_err());
     }
@@ -225,6 +225,8 @@ fn defaults_validate_round_trip_through_toml_and_bad_keys_are_named() {
     assert!(
         bad.validate()
             .unwrap_err()
+            .under("sampler")
+            .to_string()
             .contains("sampler.joint_ranges[0]")
     );
 }

@@ -5,6 +5,7 @@ use super::config::l_exempt;
 use super::geometry::{ParryPrimitive, Prepared, ZoneShape, lever_arms, to_pose};
 use super::{BoxZone, Proximity, SafetyConfig, Workspace};
 use crate::robot::{ArmModel, Joints, LINK_NAMES, NUM_LINKS};
+use crate::validate::ConfigError;
 use nalgebra::Isometry3;
 
 /// Checks motions and watches moves. Cheap to clone; `check` and `watch` have no side effects.
@@ -27,7 +28,7 @@ impl SafetyChecker {
     }
 
     /// A checker for `config`, or the validation error.
-    pub fn try_new(config: SafetyConfig) -> Result<Self, String> {
+    pub fn try_new(config: SafetyConfig) -> Result<Self, ConfigError> {
         config.validate()?;
         let zones = config.zones().iter().map(ZoneShape::new).collect();
         let exempt = std::array::from_fn(|l| l_exempt(&config.exempt_links, l));

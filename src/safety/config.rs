@@ -3,6 +3,7 @@
 //! with their validation.
 
 use crate::robot::{LAMP_LINK, LINK_NAMES};
+use crate::validate::{self, ConfigError};
 use serde::{Deserialize, Serialize};
 
 /// Half-size (m) of the "unbounded" zones (behind the base, floor): far beyond the arm's reach.
@@ -121,112 +122,139 @@ impl Default for SafetyConfig {
     }
 }
 
-fn finite(key: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(format!("safety.{key} must be finite, got {v}"))
+impl TableConfig {
+    /// Check the table; the error's key is relative to the table (`top_z`, `x`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        validate::finite("top_z", self.top_z)?;
+        validate::non_negative("margin", self.margin)?;
+        validate::ordered("x", self.x)?;
+        validate::ordered("y", self.y)
     }
 }
 
-fn range(key: &str, r: [f64; 2]) -> Result<(), String> {
-    if r[0].is_finite() && r[1].is_finite() && r[0] < r[1] {
+impl WorkspaceConfig {
+    /// Check the workspace segment; the error's key is relative to it (`radius`, `min_x`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        validate::all_finite("centre", &self.centre)?;
+        validate::positive("radius", self.radius)?;
+        validate::finite("min_x", self.min_x)?;
+        validate::finite("min_z", self.min_z)?;
+        if self.min_x >= self.centre[0] + self.radius {
+            return Err(ConfigError::new("min_x", "cuts away the whole sphere"));
+        }
+        if self.min_z >= self.centre[2] + self.radius {
+            return Err(ConfigError::new("min_z", "cuts away the whole sphere"));
+        }
         Ok(())
-    } else {
-        Err(format!(
-            "safety.{key} must be [min, max] with min < max, got {r:?}"
-        ))
     }
 }
 
 impl SafetyConfig {
-    /// Check the configuration; the error names the bad key.
-    pub fn validate(&self) -> Result<(), String> {
-        let t = &self.table;
-        finite("table.top_z", t.top_z)?;
-        if !(t.margin.is_finite() && t.margin >= 0.0) {
-            return Err(format!(
-                "safety.table.margin must be >= 0, got {}",
-                t.margin
-            ));
+    /// Check the configuration; the error names the bad key, relative to this table
+    /// (`table.top_z`, `extra_zones[2].name`, `clearance`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.table.validate().map_err(|e| e.under("table"))?;
+        self.validate_half_spaces()?;
+        self.validate_extra_zones()?;
+        self.validate_exempt_links()?;
+        self.validate_distances()?;
+        self.workspace.validate().map_err(|e| e.under("workspace"))
+    }
+
+    /// `behind_base_x` and `floor_z`: finite, and inside the "unbounded" zones' boxes.
+    fn validate_half_spaces(&self) -> Result<(), ConfigError> {
+        validate::finite("behind_base_x", self.behind_base_x)?;
+        validate::finite("floor_z", self.floor_z)?;
+        for (key, v) in [
+            ("behind_base_x", self.behind_base_x),
+            ("floor_z", self.floor_z),
+        ] {
+            if v.abs() >= FAR {
+                return Err(ConfigError::new(
+                    key,
+                    format!("must lie within +-{FAR} m, got {v}"),
+                ));
+            }
         }
-        range("table.x", t.x)?;
-        range("table.y", t.y)?;
-        finite("behind_base_x", self.behind_base_x)?;
-        finite("floor_z", self.floor_z)?;
-        if self.behind_base_x.abs() >= FAR || self.floor_z.abs() >= FAR {
-            return Err(format!(
-                "safety.behind_base_x and safety.floor_z must lie within +-{FAR} m"
-            ));
-        }
+        Ok(())
+    }
+
+    /// Every extra zone has a name of its own and a proper box.
+    fn validate_extra_zones(&self) -> Result<(), ConfigError> {
         for (i, z) in self.extra_zones.iter().enumerate() {
             if z.name.trim().is_empty() {
-                return Err(format!("safety.extra_zones[{i}].name is empty"));
+                return Err(ConfigError::new(
+                    format!("extra_zones[{i}].name"),
+                    "is empty",
+                ));
             }
             if ["table", "behind_base", "floor"].contains(&z.name.as_str())
                 || self.extra_zones[..i].iter().any(|o| o.name == z.name)
             {
-                return Err(format!(
-                    "safety.extra_zones[{i}].name `{}` is used twice",
-                    z.name
+                return Err(ConfigError::new(
+                    format!("extra_zones[{i}].name"),
+                    format!("`{}` is used twice", z.name),
                 ));
             }
             for k in 0..3 {
                 if !(z.min[k].is_finite() && z.max[k].is_finite() && z.min[k] < z.max[k]) {
-                    return Err(format!(
-                        "safety.extra_zones[{i}] (`{}`) needs finite min < max, got min {:?} max {:?}",
-                        z.name, z.min, z.max
+                    return Err(ConfigError::new(
+                        format!("extra_zones[{i}]"),
+                        format!(
+                            "zone `{}` needs finite min < max, got min {:?} max {:?}",
+                            z.name, z.min, z.max
+                        ),
                     ));
                 }
             }
         }
-        for l in &self.exempt_links {
+        Ok(())
+    }
+
+    /// Every exempt link exists, and the lamp is not among them.
+    fn validate_exempt_links(&self) -> Result<(), ConfigError> {
+        for (i, l) in self.exempt_links.iter().enumerate() {
             if !LINK_NAMES.contains(&l.as_str()) {
-                return Err(format!(
-                    "safety.exempt_links: unknown link `{l}` (links are {LINK_NAMES:?})"
+                return Err(ConfigError::new(
+                    format!("exempt_links[{i}]"),
+                    format!("unknown link `{l}` (links are {LINK_NAMES:?})"),
                 ));
             }
         }
-        if l_exempt(&self.exempt_links, LAMP_LINK) {
-            return Err("safety.exempt_links must not contain the lamp".into());
+        if let Some(i) = self
+            .exempt_links
+            .iter()
+            .position(|n| n == LINK_NAMES[LAMP_LINK])
+        {
+            return Err(ConfigError::new(
+                format!("exempt_links[{i}]"),
+                "must not be the lamp",
+            ));
         }
+        Ok(())
+    }
+
+    /// `clearance`, `resolution` and `watchdog_joint_tolerance`.
+    fn validate_distances(&self) -> Result<(), ConfigError> {
         if !(self.clearance.is_finite() && self.clearance > 0.0 && self.clearance < 0.5) {
-            return Err(format!(
-                "safety.clearance must be in (0, 0.5) m, got {}",
-                self.clearance
+            return Err(ConfigError::new(
+                "clearance",
+                format!("must be in (0, 0.5) m, got {}", self.clearance),
             ));
         }
         if !(self.resolution.is_finite()
             && self.resolution > 0.0
             && self.resolution < self.clearance)
         {
-            return Err(format!(
-                "safety.resolution must be positive and below safety.clearance ({}), got {}",
-                self.clearance, self.resolution
+            return Err(ConfigError::new(
+                "resolution",
+                format!(
+                    "must be positive and below clearance ({}), got {}",
+                    self.clearance, self.resolution
+                ),
             ));
         }
-        if !(self.watchdog_joint_tolerance.is_finite() && self.watchdog_joint_tolerance >= 0.0) {
-            return Err(format!(
-                "safety.watchdog_joint_tolerance must be >= 0, got {}",
-                self.watchdog_joint_tolerance
-            ));
-        }
-        let w = &self.workspace;
-        for k in 0..3 {
-            finite("workspace.centre", w.centre[k])?;
-        }
-        if !(w.radius.is_finite() && w.radius > 0.0) {
-            return Err(format!(
-                "safety.workspace.radius must be positive, got {}",
-                w.radius
-            ));
-        }
-        finite("workspace.min_x", w.min_x)?;
-        finite("workspace.min_z", w.min_z)?;
-        if w.min_x >= w.centre[0] + w.radius || w.min_z >= w.centre[2] + w.radius {
-            return Err("safety.workspace: min_x / min_z cut away the whole sphere".into());
-        }
-        Ok(())
+        validate::non_negative("watchdog_joint_tolerance", self.watchdog_joint_tolerance)
     }
 
     /// The zones this configuration describes, in checking order.
@@ -254,6 +282,7 @@ impl SafetyConfig {
     }
 }
 
+/// Whether `link` is among the link `names`.
 pub(super) fn l_exempt(names: &[String], link: usize) -> bool {
     names.iter().any(|n| n == LINK_NAMES[link])
 }

@@ -3,6 +3,7 @@
 
 use super::SafetyChecker;
 use crate::robot::{ArmModel, Joints};
+use crate::validate::{self, ConfigError};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -34,17 +35,14 @@ impl Default for SamplerConfig {
 }
 
 impl SamplerConfig {
-    /// Check the configuration; the error names the bad key.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Check the configuration; the error names the bad key, relative to this table
+    /// (`joint_ranges[0]`, `max_draws`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
         for (k, r) in self.joint_ranges.iter().enumerate() {
-            if !(r[0].is_finite() && r[1].is_finite() && r[0] < r[1]) {
-                return Err(format!(
-                    "sampler.joint_ranges[{k}] must be [min, max] with min < max, got {r:?}"
-                ));
-            }
+            validate::ordered(&format!("joint_ranges[{k}]"), *r)?;
         }
         if self.max_draws == 0 {
-            return Err("sampler.max_draws must be at least 1".into());
+            return Err(ConfigError::new("max_draws", "must be at least 1"));
         }
         Ok(())
     }
