@@ -4,9 +4,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use visuomotor::robot::{ArmModel, Joints};
+use visuomotor::robot::{ArmModel, Joints, rest_pose};
 use visuomotor::safety::{SafetyChecker, SafetyConfig};
-use visuomotor::robot::rest_pose;
 
 fn deg(a: f64, b: f64, c: f64) -> Joints {
     Joints::new(a.to_radians(), b.to_radians(), c.to_radians())
