@@ -93,7 +93,7 @@ impl EmulatorConfig {
                 format!("must be positive, got {}", self.max_seconds),
             ));
         }
-        self.servo.validate().map_err(servo_error)?;
+        self.servo.validate().map_err(|e| e.under("servo"))?;
         self.faults.validate().map_err(|e| e.under("faults"))?;
         Ok(addr)
     }
@@ -128,11 +128,3 @@ impl EmulatorConfig {
     }
 }
 
-/// `ServoConfig::validate`'s message ("servo.substeps must be in ...") as a configuration error
-/// at its key (`servo.substeps`).
-fn servo_error(message: String) -> ConfigError {
-    match message.split_once(' ') {
-        Some((key, reason)) => ConfigError::new(key, reason),
-        None => ConfigError::new("servo", message),
-    }
-}
