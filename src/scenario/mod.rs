@@ -1,0 +1,27 @@
+//! Scenario files (TOML): which rig, which learner with which parameters (defaults = the paper),
+//! how many trials, the seed, the cameras, the safety zones, and timed events (the paper's
+//! +100 mm elongation at trial 3000, calibration drift, camera noise, reflexes, dimming).
+//!
+//! Every key is documented in `docs/scenarios.md`. Unknown keys and bad values are rejected
+//! with the file, line and column of the key (from the TOML reader's spans).
+//!
+//! - [`Scenario`] (`spec.rs`): the keys, their defaults, reading and checking a file.
+//! - [`RigKind`] (`kind.rs`): which arm.
+//! - [`Event`] (`event.rs`): timed events and their checks.
+//! - [`Sweep`] (`sweep.rs`): several runs of one scenario, [`Scenario::expand`].
+//! - [`ScenarioError`] (`error.rs`): what is wrong, where.
+//! - [`key_location`] (`span.rs`): where a dotted key is written in the file.
+
+mod error;
+mod event;
+mod kind;
+mod span;
+mod spec;
+mod sweep;
+
+pub use error::{ScenarioError, ScenarioErrorKind};
+pub use event::Event;
+pub use kind::RigKind;
+pub use span::{key_location, line_col};
+pub use spec::Scenario;
+pub use sweep::Sweep;

@@ -1,0 +1,216 @@
+//! The scenario itself: its keys and defaults (the paper's), reading it from a file, and the
+//! check of every value.
+
+use super::error::{ScenarioError, ScenarioErrorKind};
+use super::event::Event;
+use super::kind::RigKind;
+use super::span::{key_location, line_col};
+use super::sweep::Sweep;
+use crate::camera::StereoConfig;
+use crate::learn::LearnerConfig;
+use crate::robot::MotionLimits;
+use crate::safety::{SafetyConfig, SamplerConfig};
+use crate::sim::ServoConfig;
+use crate::validate::{ConfigError, positive};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A scenario: one experiment, or a sweep of experiments.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Name of the scenario; results go to `out/<name>/` by default. Default: the file name.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// Seed of every random draw (targets, camera noise, the learner's initial values).
+    pub seed: u64,
+    /// Number of trials (learning steps attempted).
+    pub trials: usize,
+    /// Fine moves per trial (at least 1: learning needs one; the paper's Fig. 7 shows 5).
+    pub fine_moves: usize,
+    /// Which arm.
+    pub rig: RigKind,
+    /// After the set-target move, move back to the rest pose before the coarse move (the
+    /// paper's "the arm returns to its previous configuration or any other configuration").
+    pub return_to_rest: bool,
+    /// Also run the oracle baseline (true inverse kinematics, same cameras and fine moves) on the
+    /// same targets.
+    pub oracle: bool,
+    /// Trials after which the learner's reference vectors are saved (Fig. 6), 1-based.
+    pub snapshots: Vec<usize>,
+    pub learner: LearnerConfig,
+    pub cameras: StereoConfig,
+    pub safety: SafetyConfig,
+    pub sampler: SamplerConfig,
+    pub servo: ServoConfig,
+    pub motion: MotionLimits,
+    /// The controller link, for `rig = "hardware"` (see `docs/protocol.md`).
+    pub hardware: crate::hardware::HardwareConfig,
+    /// Timed events.
+    pub events: Vec<Event>,
+    /// Several runs of this scenario with one parameter changed, or several seeds.
+    pub sweep: Option<Sweep>,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario {
+            name: "scenario".into(),
+            description: String::new(),
+            seed: 1,
+            trials: 4000,
+            fine_moves: 1,
+            rig: RigKind::Rapier,
+            return_to_rest: true,
+            oracle: false,
+            snapshots: Vec::new(),
+            learner: LearnerConfig::default(),
+            cameras: StereoConfig::default(),
+            safety: SafetyConfig::default(),
+            sampler: SamplerConfig::default(),
+            servo: ServoConfig::default(),
+            motion: MotionLimits::default(),
+            hardware: crate::hardware::HardwareConfig::default(),
+            events: Vec::new(),
+            sweep: None,
+        }
+    }
+}
+
+impl Scenario {
+    /// Read, parse and validate a scenario file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            ScenarioError::nowhere(path, ScenarioErrorKind::Read(e.to_string()))
+        })?;
+        Self::from_str_at(&text, path)
+    }
+
+    /// Parse and validate scenario text; `path` names it in errors and gives the default name.
+    pub fn from_str_at(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map(|sp| line_col(text, sp.start)).unzip();
+            ScenarioError {
+                path: path.to_path_buf(),
+                line,
+                column,
+                kind: ScenarioErrorKind::Syntax(e.message().trim().to_string()),
+            }
+        })?;
+        let has_name = toml::from_str::<toml::Table>(text)
+            .map(|t| t.contains_key("name"))
+            .unwrap_or(false);
+        if !has_name {
+            s.name = path
+                .file_stem()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scenario".into());
+        }
+        s.validate().map_err(|e| {
+            let (line, column) = key_location(text, &e.key).unzip();
+            ScenarioError {
+                path: path.to_path_buf(),
+                line,
+                column,
+                kind: ScenarioErrorKind::Invalid(e),
+            }
+        })?;
+        Ok(s)
+    }
+
+    /// Check every value; the error names the dotted key (`learner.units`, `events[1].sigma`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_counts()?;
+        self.validate_sections()?;
+        for (i, ev) in self.events.iter().enumerate() {
+            ev.validate().map_err(|e| e.under(&format!("events[{i}]")))?;
+        }
+        if let Some(sw) = &self.sweep {
+            sw.validate().map_err(|e| e.under("sweep"))?;
+        }
+        Ok(())
+    }
+
+    /// The top-level counts: trials and fine moves.
+    fn validate_counts(&self) -> Result<(), ConfigError> {
+        if self.trials == 0 {
+            return Err(ConfigError::new("trials", "must be at least 1"));
+        }
+        if self.fine_moves == 0 || self.fine_moves > 50 {
+            return Err(ConfigError::new(
+                "fine_moves",
+                format!(
+                    "must be in 1..=50 (learning needs one fine move), got {}",
+                    self.fine_moves
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The sections, each checked by its own type, its keys prefixed with the section's name.
+    fn validate_sections(&self) -> Result<(), ConfigError> {
+        self.learner.validate().map_err(|err| match err {
+            crate::learn::LearnError::InvalidConfig { field, reason } => {
+                ConfigError::new(field, reason).under("learner")
+            }
+            other => ConfigError::new("learner", other),
+        })?;
+        self.cameras.validate().map_err(|e| e.under("cameras"))?;
+        self.safety.validate().map_err(|e| e.under("safety"))?;
+        self.sampler.validate().map_err(|e| e.under("sampler"))?;
+        self.servo.validate().map_err(|e| e.under("servo"))?;
+        for j in 0..3 {
+            positive("max_velocity", self.motion.max_velocity[j])
+                .and(positive("max_acceleration", self.motion.max_acceleration[j]))
+                .map_err(|e| e.under("motion"))?;
+        }
+        Ok(())
+    }
+
+    /// The scenario as it is run, with every default filled in, as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self)
+            .unwrap_or_else(|e| format!("# could not serialise the scenario: {e}\n"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn error_of(text: &str) -> ScenarioError {
+        Scenario::from_str_at(text, Path::new("t.toml")).unwrap_err()
+    }
+
+    #[test]
+    fn an_error_in_the_second_event_is_reported_at_its_line() {
+        let text = "trials = 10\n\n[[events]]\nkind = \"noise\"\nfrom_trial = 1\nsigma = 1.0\n\n\
+                    [[events]]\nkind = \"noise\"\nfrom_trial = 5\nsigma = nan\n";
+        let e = error_of(text);
+        assert_eq!(e.key(), Some("events[1].sigma"));
+        assert_eq!((e.line, e.column), (Some(11), Some(1)), "{e}");
+        assert!(e.to_string().starts_with("t.toml:11:1: events[1].sigma: must be in"), "{e}");
+        // The first event's line is not the second's.
+        let first = error_of(&text.replacen("sigma = 1.0", "sigma = -1.0", 1));
+        assert_eq!((first.key(), first.line), (Some("events[0].sigma"), Some(6)));
+    }
+
+    #[test]
+    fn errors_name_the_key_of_each_section() {
+        let cases = [
+            ("trials = 0\n", "trials", Some(1)),
+            ("[learner]\nalgorithm = \"neural_gas\"\nunits = 0\n", "learner.units", Some(3)),
+            ("[cameras]\nnoise = { sigma = -1.0 }\n", "cameras.noise.sigma", Some(2)),
+            ("[motion]\nmax_velocity = [1.0, 0.0, 1.0]\n", "motion.max_velocity", Some(2)),
+            ("[sweep]\nkey = \"seed\"\n", "sweep.values", Some(1)),
+        ];
+        for (text, key, line) in cases {
+            let e = error_of(text);
+            assert_eq!(e.key(), Some(key), "{text}: {e}");
+            assert_eq!(e.line, line, "{text}: {e}");
+        }
+    }
+}
