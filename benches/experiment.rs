@@ -14,12 +14,7 @@ fn once(scn: &Scenario) -> f64 {
     let out = std::env::temp_dir().join(format!("visuomotor-bench-{}", std::process::id()));
     let stop = AtomicBool::new(false);
     let t0 = Instant::now();
-    let s = experiment::run(
-        scn,
-        &out,
-        RunControl::new(&stop),
-    )
-    .unwrap();
+    let s = experiment::run(scn, &out, RunControl::new(&stop)).unwrap();
     let dt = t0.elapsed().as_secs_f64();
     let _ = std::fs::remove_dir_all(&out);
     assert_eq!(s.trials_done, scn.trials);

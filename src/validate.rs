@@ -80,7 +80,10 @@ pub fn non_negative(key: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(ConfigError::new(key, format!("must be >= 0 and finite, got {v}")))
+        Err(ConfigError::new(
+            key,
+            format!("must be >= 0 and finite, got {v}"),
+        ))
     }
 }
 

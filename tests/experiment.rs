@@ -25,12 +25,7 @@ fn scenario(text: &str) -> Scenario {
 
 fn run(scn: &Scenario, out: &Path) -> experiment::RunSummary {
     let stop = AtomicBool::new(false);
-    experiment::run(
-        scn,
-        out,
-        RunControl::new(&stop),
-    )
-    .unwrap()
+    experiment::run(scn, out, RunControl::new(&stop)).unwrap()
 }
 
 #[test]
@@ -301,13 +296,8 @@ fn oracle_runs_on_the_same_targets() {
     run(&scn, &out);
     let stop = AtomicBool::new(false);
     let mut o = experiment::oracle::Oracle::new();
-    let so = experiment::run_with(
-        &scn,
-        &out.join("oracle"),
-        &mut o,
-        RunControl::new(&stop),
-    )
-    .unwrap();
+    let so =
+        experiment::run_with(&scn, &out.join("oracle"), &mut o, RunControl::new(&stop)).unwrap();
     let read = |p: &Path| -> Vec<String> {
         std::fs::read_to_string(p)
             .unwrap()
@@ -468,7 +458,10 @@ fn a_policy_of_ones_own_runs_through_the_same_loop() {
     assert!(s.failed.get("coarse_output_invalid").copied().unwrap_or(0) >= 1);
     // The policy's own error is the detail of its failed trials.
     let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
-    for row in csv.lines().filter(|l| l.contains(",coarse_output_invalid,")) {
+    for row in csv
+        .lines()
+        .filter(|l| l.contains(",coarse_output_invalid,"))
+    {
         assert!(row.ends_with(",this policy has no idea"), "{row}");
     }
     // No learner, no learner state.

@@ -59,18 +59,8 @@ fn learning_through_the_emulator_matches_the_direct_rapier_rig() {
         Scenario::from_str_at(&format!("{base}rig = \"rapier\"\n"), "sim.toml".as_ref()).unwrap();
     let stop = AtomicBool::new(false);
     let (a, b) = (tmp("hw"), tmp("sim"));
-    let sh = experiment::run(
-        &hw,
-        &a,
-        RunControl::new(&stop),
-    )
-    .unwrap();
-    let ss = experiment::run(
-        &sim,
-        &b,
-        RunControl::new(&stop),
-    )
-    .unwrap();
+    let sh = experiment::run(&hw, &a, RunControl::new(&stop)).unwrap();
+    let ss = experiment::run(&sim, &b, RunControl::new(&stop)).unwrap();
     let _ = emu.kill();
     let _ = emu.wait();
     assert_eq!(sh.trials_done, 12);

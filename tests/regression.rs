@@ -43,12 +43,7 @@ fn run(
     ));
     let _ = std::fs::remove_dir_all(&out);
     let stop = AtomicBool::new(false);
-    let s = experiment::run(
-        &scn,
-        &out,
-        RunControl::new(&stop),
-    )
-    .unwrap();
+    let s = experiment::run(&scn, &out, RunControl::new(&stop)).unwrap();
     let t = Trials::read(&out.join("trials.csv")).unwrap();
     let _ = std::fs::remove_dir_all(&out);
     (t, s, scn)
@@ -217,12 +212,7 @@ fn fig9_more_units_need_fewer_fine_moves() {
                 "visuomotor-reg-{}-fig9-{label}",
                 std::process::id()
             ));
-            let s = experiment::run(
-                r,
-                &out,
-                RunControl::new(&stop),
-            )
-            .unwrap();
+            let s = experiment::run(r, &out, RunControl::new(&stop)).unwrap();
             let _ = std::fs::remove_dir_all(&out);
             (r.learner.units(), s)
         })

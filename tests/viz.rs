@@ -4,9 +4,9 @@ use rerun::log::{Chunk, LogMsg};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
+use visuomotor::experiment::TrialObserver;
 use visuomotor::experiment::{self, RunControl};
 use visuomotor::scenario::Scenario;
-use visuomotor::experiment::TrialObserver;
 use visuomotor::viz::{self, RerunTarget, VizConfig};
 
 /// A short SOM run on the kinematic arm with an elongation and a camera drift.
@@ -269,7 +269,10 @@ fn spawn_without_a_viewer_says_how_to_get_one_and_runs_on() {
 fn an_unknown_rerun_mode_says_which_modes_there_are() {
     let e = "show".parse::<RerunTarget>().unwrap_err();
     assert_eq!(e, viz::RerunTargetError::UnknownMode("show".into()));
-    assert!(e.to_string().contains("use spawn, connect[=ADDR] or save[=PATH]"));
+    assert!(
+        e.to_string()
+            .contains("use spawn, connect[=ADDR] or save[=PATH]")
+    );
     assert_eq!(
         "spawn=x".parse::<RerunTarget>(),
         Err(viz::RerunTargetError::SpawnArgument)

@@ -135,39 +135,19 @@ impl Event {
                 rotation_deg,
                 translation_mm,
                 focal_scale,
-            } => {
-                camera_index(*camera)?;
-                ramp(*from_trial, *to_trial)?;
-                let both = [rotation_deg.as_slice(), translation_mm.as_slice()].concat();
-                all_finite("rotation_deg", &both)
-                    .map_err(|_| ConfigError::new("rotation_deg", "values must be finite"))?;
-                bounded(
-                    "focal_scale",
-                    *focal_scale,
-                    |f| f > 0.5 && f < 2.0,
-                    "must be in (0.5, 2)",
-                )
-            }
+            } => camera_drift(
+                *camera,
+                (*from_trial, *to_trial),
+                rotation_deg,
+                translation_mm,
+                *focal_scale,
+            ),
             Event::EncoderDrift {
                 joint,
                 from_trial,
                 to_trial,
                 offset_deg,
-            } => {
-                if !(1..=3).contains(joint) {
-                    return Err(ConfigError::new(
-                        "joint",
-                        format!("must be 1, 2 or 3, got {joint}"),
-                    ));
-                }
-                ramp(*from_trial, *to_trial)?;
-                bounded(
-                    "offset_deg",
-                    *offset_deg,
-                    |o| o.abs() <= 20.0,
-                    "must be finite and within +-20 deg",
-                )
-            }
+            } => encoder_drift(*joint, (*from_trial, *to_trial), *offset_deg),
             Event::Noise {
                 from_trial,
                 to_trial,
@@ -187,18 +167,7 @@ impl Event {
                 to_trial,
                 pixel,
                 intensity,
-            } => {
-                camera_index(*camera)?;
-                window(*from_trial, *to_trial)?;
-                all_finite("pixel", pixel)
-                    .map_err(|_| ConfigError::new("pixel", "must be finite"))?;
-                bounded(
-                    "intensity",
-                    *intensity,
-                    |i| i > 0.0 && i <= 255.0,
-                    "must be in (0, 255]",
-                )
-            }
+            } => reflex(*camera, (*from_trial, *to_trial), pixel, *intensity),
             Event::Dimming {
                 from_trial,
                 to_trial,
@@ -214,4 +183,61 @@ impl Event {
             }
         }
     }
+}
+
+fn camera_drift(
+    camera: usize,
+    (from, to): (usize, usize),
+    rotation_deg: &[f64; 3],
+    translation_mm: &[f64; 3],
+    focal_scale: f64,
+) -> Result<(), ConfigError> {
+    camera_index(camera)?;
+    ramp(from, to)?;
+    let both = [rotation_deg.as_slice(), translation_mm.as_slice()].concat();
+    all_finite("rotation_deg", &both)
+        .map_err(|_| ConfigError::new("rotation_deg", "values must be finite"))?;
+    bounded(
+        "focal_scale",
+        focal_scale,
+        |f| f > 0.5 && f < 2.0,
+        "must be in (0.5, 2)",
+    )
+}
+
+fn encoder_drift(
+    joint: usize,
+    (from, to): (usize, usize),
+    offset_deg: f64,
+) -> Result<(), ConfigError> {
+    if !(1..=3).contains(&joint) {
+        return Err(ConfigError::new(
+            "joint",
+            format!("must be 1, 2 or 3, got {joint}"),
+        ));
+    }
+    ramp(from, to)?;
+    bounded(
+        "offset_deg",
+        offset_deg,
+        |o| o.abs() <= 20.0,
+        "must be finite and within +-20 deg",
+    )
+}
+
+fn reflex(
+    camera: usize,
+    (from, to): (usize, Option<usize>),
+    pixel: &[f64; 2],
+    intensity: f64,
+) -> Result<(), ConfigError> {
+    camera_index(camera)?;
+    window(from, to)?;
+    all_finite("pixel", pixel).map_err(|_| ConfigError::new("pixel", "must be finite"))?;
+    bounded(
+        "intensity",
+        intensity,
+        |i| i > 0.0 && i <= 255.0,
+        "must be in (0, 255]",
+    )
 }

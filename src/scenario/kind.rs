@@ -4,9 +4,7 @@ use serde::{Deserialize, Serialize};
 
 /// Which arm runs the experiment (the scenario's `rig` key, and the CLI's `--rig` /
 /// `--dynamics` values).
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum RigKind {
     /// Exact forward kinematics, instantaneous moves.

@@ -82,9 +82,8 @@ impl Scenario {
     /// Read, parse and validate a scenario file.
     pub fn load(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            ScenarioError::nowhere(path, ScenarioErrorKind::Read(e.to_string()))
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::nowhere(path, ScenarioErrorKind::Read(e.to_string())))?;
         Self::from_str_at(&text, path)
     }
 
@@ -125,7 +124,8 @@ impl Scenario {
         self.validate_counts()?;
         self.validate_sections()?;
         for (i, ev) in self.events.iter().enumerate() {
-            ev.validate().map_err(|e| e.under(&format!("events[{i}]")))?;
+            ev.validate()
+                .map_err(|e| e.under(&format!("events[{i}]")))?;
         }
         if let Some(sw) = &self.sweep {
             sw.validate().map_err(|e| e.under("sweep"))?;
@@ -164,7 +164,10 @@ impl Scenario {
         self.servo.validate().map_err(|e| e.under("servo"))?;
         for j in 0..3 {
             positive("max_velocity", self.motion.max_velocity[j])
-                .and(positive("max_acceleration", self.motion.max_acceleration[j]))
+                .and(positive(
+                    "max_acceleration",
+                    self.motion.max_acceleration[j],
+                ))
                 .map_err(|e| e.under("motion"))?;
         }
         Ok(())
@@ -192,19 +195,38 @@ mod tests {
         let e = error_of(text);
         assert_eq!(e.key(), Some("events[1].sigma"));
         assert_eq!((e.line, e.column), (Some(11), Some(1)), "{e}");
-        assert!(e.to_string().starts_with("t.toml:11:1: events[1].sigma: must be in"), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("t.toml:11:1: events[1].sigma: must be in"),
+            "{e}"
+        );
         // The first event's line is not the second's.
         let first = error_of(&text.replacen("sigma = 1.0", "sigma = -1.0", 1));
-        assert_eq!((first.key(), first.line), (Some("events[0].sigma"), Some(6)));
+        assert_eq!(
+            (first.key(), first.line),
+            (Some("events[0].sigma"), Some(6))
+        );
     }
 
     #[test]
     fn errors_name_the_key_of_each_section() {
         let cases = [
             ("trials = 0\n", "trials", Some(1)),
-            ("[learner]\nalgorithm = \"neural_gas\"\nunits = 0\n", "learner.units", Some(3)),
-            ("[cameras]\nnoise = { sigma = -1.0 }\n", "cameras.noise.sigma", Some(2)),
-            ("[motion]\nmax_velocity = [1.0, 0.0, 1.0]\n", "motion.max_velocity", Some(2)),
+            (
+                "[learner]\nalgorithm = \"neural_gas\"\nunits = 0\n",
+                "learner.units",
+                Some(3),
+            ),
+            (
+                "[cameras]\nnoise = { sigma = -1.0 }\n",
+                "cameras.noise.sigma",
+                Some(2),
+            ),
+            (
+                "[motion]\nmax_velocity = [1.0, 0.0, 1.0]\n",
+                "motion.max_velocity",
+                Some(2),
+            ),
             ("[sweep]\nkey = \"seed\"\n", "sweep.values", Some(1)),
         ];
         for (text, key, line) in cases {

@@ -4,8 +4,8 @@
 use crate::interrupt::STOP;
 use anyhow::Result;
 use std::path::PathBuf;
-use visuomotor::study::{FigureOptions, figures};
 use visuomotor::scenario::RigKind;
+use visuomotor::study::{FigureOptions, figures};
 
 #[derive(clap::Args)]
 pub struct FiguresArgs {
