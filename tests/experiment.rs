@@ -1,5 +1,8 @@
 //! The experiment loop, scenario files and the `run` / `check` commands.
 
+mod common;
+
+use common::{bin, root, run, scenario};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -8,24 +11,8 @@ use visuomotor::experiment::{self, OnTrial, RunControl, TrialRecord};
 use visuomotor::report::Trials;
 use visuomotor::scenario::{RigKind, Scenario};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_visuomotor"))
-}
-
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("visuomotor-exp-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn scenario(text: &str) -> Scenario {
-    Scenario::from_str_at(text, Path::new("test.toml")).unwrap()
-}
-
-fn run(scn: &Scenario, out: &Path) -> experiment::RunSummary {
-    let stop = AtomicBool::new(false);
-    experiment::run(scn, out, RunControl::new(&stop)).unwrap()
+    common::scratch("visuomotor-exp", name)
 }
 
 #[test]
@@ -106,7 +93,7 @@ fn malformed_scenarios_give_one_clear_error_and_exit_code_2() {
 
 #[test]
 fn the_figure_scenarios_are_valid() {
-    for e in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios")).unwrap() {
+    for e in std::fs::read_dir(root().join("scenarios")).unwrap() {
         let p = e.unwrap().path();
         let s = Scenario::load(&p).unwrap_or_else(|e| panic!("{e}"));
         assert!(!s.expand(&p).unwrap().is_empty());

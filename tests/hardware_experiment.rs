@@ -9,60 +9,32 @@
 //! trials the per-trial errors stay within 15% + 0.5 mm of each other, and every trial has the
 //! same outcome.
 
-use std::io::{BufRead, BufReader};
+mod common;
+
+use common::{EmulatorProcess, run, scenario_at};
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
-use std::sync::atomic::AtomicBool;
-use visuomotor::experiment::{self, RunControl};
 use visuomotor::report::Trials;
-use visuomotor::scenario::Scenario;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("visuomotor-hwexp-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::fresh_path("visuomotor-hwexp", name)
 }
 
 #[test]
 fn learning_through_the_emulator_matches_the_direct_rapier_rig() {
-    let mut emu = Command::new(env!("CARGO_BIN_EXE_visuomotor"))
-        .args([
-            "emulate-controller",
-            "--listen",
-            "127.0.0.1:0",
-            "--tick-ms",
-            "8",
-            "--once",
-            "--max-seconds",
-            "300",
-        ])
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(emu.stdout.as_mut().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let addr = line
-        .trim()
-        .strip_prefix("listening ")
-        .unwrap_or_else(|| panic!("emulator said {line:?}"))
-        .to_string();
+    let mut emu = EmulatorProcess::spawn(300);
+    let addr = emu.addr;
 
     let base = "seed = 21\ntrials = 12\nfine_moves = 1\nreturn_to_rest = false\n";
-    let hw: Scenario = Scenario::from_str_at(
+    let hw = scenario_at(
         &format!("{base}rig = \"hardware\"\n[hardware]\ncontroller = \"{addr}\"\n"),
-        "hw.toml".as_ref(),
-    )
-    .unwrap();
-    let sim: Scenario =
-        Scenario::from_str_at(&format!("{base}rig = \"rapier\"\n"), "sim.toml".as_ref()).unwrap();
-    let stop = AtomicBool::new(false);
+        "hw.toml",
+    );
+    let sim = scenario_at(&format!("{base}rig = \"rapier\"\n"), "sim.toml");
     let (a, b) = (tmp("hw"), tmp("sim"));
-    let sh = experiment::run(&hw, &a, RunControl::new(&stop)).unwrap();
-    let ss = experiment::run(&sim, &b, RunControl::new(&stop)).unwrap();
-    let _ = emu.kill();
-    let _ = emu.wait();
+    let sh = run(&hw, &a);
+    let ss = run(&sim, &b);
+    let _ = emu.child.kill();
+    let _ = emu.child.wait();
     assert_eq!(sh.trials_done, 12);
     let (th, ts) = (
         Trials::read(&a.join("trials.csv")).unwrap(),

@@ -3,43 +3,18 @@
 //! the other emulator tests (cargo runs test binaries one after another); the bounds are the
 //! ones it had in tests/hardware.rs.
 
-use std::net::SocketAddr;
+mod common;
+
+use common::{connect, emu_config};
 use std::time::{Duration, Instant};
-use visuomotor::emulator::{Emulator, EmulatorConfig, FaultConfig};
+use visuomotor::emulator::{Emulator, FaultConfig};
 use visuomotor::hardware::protocol::FaultCode;
-use visuomotor::hardware::{HardwareConfig, HardwareRig};
-use visuomotor::rig::{Rig, RigError, move_to};
-use visuomotor::robot::{ArmModel, Joints, MotionLimits};
-use visuomotor::safety::{SafetyChecker, SafetyConfig};
-
-fn emu_config(faults: FaultConfig) -> EmulatorConfig {
-    EmulatorConfig {
-        listen: "127.0.0.1:0".into(),
-        max_seconds: 120.0,
-        faults,
-        ..EmulatorConfig::default()
-    }
-}
-
-fn connect(addr: SocketAddr) -> Result<HardwareRig, RigError> {
-    HardwareRig::connect(
-        ArmModel::puma562().unwrap(),
-        SafetyChecker::new(SafetyConfig::default()),
-        MotionLimits::default(),
-        &HardwareConfig {
-            controller: addr.to_string(),
-            ..HardwareConfig::default()
-        },
-    )
-}
+use visuomotor::rig::{Rig, move_to};
+use visuomotor::robot::Joints;
 
 #[test]
 fn twenty_ms_cycle_jitter_is_reported() {
-    let emu = Emulator::spawn(EmulatorConfig {
-        tick_period: 0.020,
-        ..emu_config(FaultConfig::default())
-    })
-    .unwrap();
+    let emu = Emulator::spawn(emu_config(0.020, FaultConfig::default())).unwrap();
     let mut hw = connect(emu.addr()).unwrap();
     hw.clear_timing();
     let t0 = Instant::now();

@@ -14,15 +14,13 @@
 //! `VISUOMOTOR_REGENERATE=1 cargo test --release --test regression` and commit them with the
 //! reason.
 
-use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
-use visuomotor::experiment::{self, RunControl, RunSummary};
+mod common;
+
+use common::root;
+use std::path::Path;
+use visuomotor::experiment::RunSummary;
 use visuomotor::report::Trials;
 use visuomotor::scenario::{RigKind, Scenario};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn run(
     name: &str,
@@ -37,13 +35,8 @@ fn run(
     if let Some(t) = trials {
         scn.trials = t;
     }
-    let out = std::env::temp_dir().join(format!(
-        "visuomotor-reg-{}-{name}-{tag}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&out);
-    let stop = AtomicBool::new(false);
-    let s = experiment::run(&scn, &out, RunControl::new(&stop)).unwrap();
+    let out = common::fresh_path("visuomotor-reg", &format!("{name}-{tag}"));
+    let s = common::run(&scn, &out);
     let t = Trials::read(&out.join("trials.csv")).unwrap();
     let _ = std::fs::remove_dir_all(&out);
     (t, s, scn)
@@ -203,16 +196,12 @@ fn fig9_more_units_need_fewer_fine_moves() {
     let path = root().join("scenarios/fig9-units.toml");
     let scn = Scenario::load(&path).unwrap();
     let runs = scn.expand(&path).unwrap();
-    let stop = AtomicBool::new(false);
     let finals: Vec<(usize, RunSummary)> = runs
         .iter()
         .filter(|(_, r)| [50, 300, 1000].contains(&r.learner.units()))
         .map(|(label, r)| {
-            let out = std::env::temp_dir().join(format!(
-                "visuomotor-reg-{}-fig9-{label}",
-                std::process::id()
-            ));
-            let s = experiment::run(r, &out, RunControl::new(&stop)).unwrap();
+            let out = common::temp_path("visuomotor-reg", &format!("fig9-{label}"));
+            let s = common::run(r, &out);
             let _ = std::fs::remove_dir_all(&out);
             (r.learner.units(), s)
         })

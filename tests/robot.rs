@@ -1,25 +1,13 @@
 //! The arm: URDF loading, analytic kinematics against the rapier multibody and against the DH
 //! formula, servo settling, joint limits, geometry changes, and broken URDFs.
 
+mod common;
+
+use common::{bin, kinematic_arm, rapier_arm};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use visuomotor::rig::{Rig, RigError, move_to};
-use visuomotor::robot::{
-    ArmModel, Joints, LAMP_LINK, MotionLimits, Segment, dh_wrist_and_tool, rest_pose,
-};
-use visuomotor::safety::{SafetyChecker, SafetyConfig};
-use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig};
-
-fn rapier_arm(model: ArmModel) -> RapierArm {
-    RapierArm::new(
-        model,
-        SafetyChecker::new(SafetyConfig::default()),
-        MotionLimits::default(),
-        ServoConfig::default(),
-        rest_pose(),
-    )
-    .expect("rapier arm")
-}
+use visuomotor::robot::{ArmModel, Joints, LAMP_LINK, MotionLimits, Segment, dh_wrist_and_tool};
 
 fn random_pose(model: &ArmModel, rng: &mut ChaCha8Rng) -> Joints {
     let lim = model.joint_limits();
@@ -92,15 +80,7 @@ fn command_outside_the_limits_is_rejected_without_motion() {
     let model = ArmModel::puma562().unwrap();
     for mut arm in [
         Box::new(rapier_arm(model.clone())) as Box<dyn Rig>,
-        Box::new(
-            KinematicArm::new(
-                model.clone(),
-                SafetyChecker::new(SafetyConfig::default()),
-                MotionLimits::default(),
-                rest_pose(),
-            )
-            .unwrap(),
-        ),
+        Box::new(kinematic_arm(model.clone())),
     ] {
         let before = arm.encoders().unwrap();
         let lamp_before = arm.lamp_truth().unwrap();
@@ -193,7 +173,7 @@ fn forearm_elongation_moves_the_lamp_along_the_forearm() {
 
 #[test]
 fn broken_urdfs_give_errors_naming_file_and_problem() {
-    let dir = std::env::temp_dir().join(format!("visuomotor-urdf-{}", std::process::id()));
+    let dir = common::temp_path("visuomotor-urdf", "");
     std::fs::create_dir_all(&dir).unwrap();
     let missing = dir.join("nope.urdf");
     let e = ArmModel::load(&missing).unwrap_err().to_string();
@@ -230,7 +210,7 @@ fn broken_urdfs_give_errors_naming_file_and_problem() {
     assert!(e.contains("fixed.urdf") && e.contains("joint2"), "{e}");
 
     // The CLI says the same and exits with 2.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_visuomotor"))
+    let out = bin()
         .args(["pose", "--joints", "0,0,-90", "--urdf"])
         .arg(&no_elbow)
         .output()
@@ -242,7 +222,7 @@ fn broken_urdfs_give_errors_naming_file_and_problem() {
 
 #[test]
 fn pose_command_prints_json() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_visuomotor"))
+    let out = bin()
         .args(["pose", "--joints", "20,10,-80", "--dynamics", "kinematic"])
         .output()
         .unwrap();

@@ -1,5 +1,7 @@
 //! The Rerun visualisation: a short run saved to an `.rrd`, read back with Rerun's own decoder.
 
+mod common;
+
 use rerun::log::{Chunk, LogMsg};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -38,16 +40,13 @@ rotation_deg = [0.0, 0.5, 0.0]
 "#;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("visuomotor-viz-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("visuomotor-viz", name)
 }
 
 fn scenario(dir: &Path) -> (Scenario, PathBuf) {
     let path = dir.join("viz-test.toml");
     std::fs::write(&path, SCENARIO).unwrap();
-    (Scenario::from_str_at(SCENARIO, &path).unwrap(), path)
+    (common::scenario_at(SCENARIO, &path), path)
 }
 
 fn run(scn: &Scenario, out: &Path, observer: Option<&mut dyn TrialObserver>) {
@@ -243,7 +242,7 @@ fn spawn_without_a_viewer_says_how_to_get_one_and_runs_on() {
     let dir = scratch("spawn");
     let (_, path) = scenario(&dir);
     let out = dir.join("run");
-    let res = std::process::Command::new(env!("CARGO_BIN_EXE_visuomotor"))
+    let res = common::bin()
         .args([
             "run",
             path.to_str().unwrap(),
