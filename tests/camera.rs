@@ -4,8 +4,11 @@
 //!
 //! One test binary; each concern is a file in `tests/camera/`.
 
-#[path = "camera/common.rs"]
 mod common;
+
+#[path = "camera/support.rs"]
+mod support;
+
 #[path = "camera/config.rs"]
 mod config;
 #[path = "camera/detection.rs"]

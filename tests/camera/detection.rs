@@ -1,7 +1,7 @@
 //! The paper's lamp detector (section III-B) against the exact projection, the region render
 //! against the full frame, and frames it cannot use.
 
-use super::common::{cams, workspace_pose};
+use super::support::{cams, workspace_pose};
 use nalgebra::Vector2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

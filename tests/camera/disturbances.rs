@@ -1,7 +1,7 @@
 //! Run-time disturbances: lamp dimming, sensor noise, calibration drift, and their save and
 //! restore.
 
-use super::common::cams;
+use super::support::cams;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

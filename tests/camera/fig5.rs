@@ -1,6 +1,6 @@
 //! The paper's Fig. 5: half-pixel plateaus along a transversal test move.
 
-use super::common::{cams, in_workspace, solve_ik};
+use super::support::{cams, in_workspace, solve_ik};
 use nalgebra::{Point3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -1,7 +1,7 @@
 //! Placement and projection: both cameras see the whole workspace, 50 degrees apart; the
 //! pixel-centre convention.
 
-use super::common::{SHOULDER, cams, in_workspace};
+use super::support::{SHOULDER, cams, in_workspace};
 use nalgebra::{Point3, Vector2, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,7 +1,7 @@
 //! Spurious reflexes: rejected by the on/off test rather than reported as the lamp, and masked
 //! when the detector is told to.
 
-use super::common::cams;
+use super::support::cams;
 use nalgebra::Vector2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -1,6 +1,6 @@
 //! PNG export of a stereo frame pair.
 
-use super::common::cams;
+use super::support::cams;
 use nalgebra::Vector2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -12,7 +12,7 @@ fn snapshot_writes_two_pngs_with_the_lamp_where_the_arm_is() {
     let cams = cams();
     let q = rest_pose();
     let lamp = model.lamp_position(&q);
-    let dir = std::env::temp_dir().join(format!("visuomotor-camera-test-{}", std::process::id()));
+    let dir = crate::common::temp_path("visuomotor-camera-test", "");
     let mut rng = ChaCha8Rng::seed_from_u64(8);
     let snap = cams.snapshot(&model, &q, &lamp, &dir, &mut rng).unwrap();
     for k in 0..2 {

@@ -1,5 +1,5 @@
-//! Helpers shared by the camera tests: the workspace, the default rig, random workspace poses
-//! and a position-only inverse kinematics.
+//! Helpers of the camera tests (and of the camera bench): the workspace, the default rig, random
+//! workspace poses and a position-only inverse kinematics.
 
 use nalgebra::Point3;
 use rand::RngExt;

@@ -1,7 +1,7 @@
 //! Occlusion by the arm and a lamp outside the image: not visible, named before any image is
 //! searched.
 
-use super::common::{cams, workspace_pose};
+use super::support::{cams, workspace_pose};
 use nalgebra::Point3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
