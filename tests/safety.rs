@@ -3,6 +3,8 @@
 //!
 //! One test binary; each file under `tests/safety/` is one concern.
 
+mod common;
+
 #[path = "safety/oracle.rs"]
 mod oracle;
 #[path = "safety/support.rs"]

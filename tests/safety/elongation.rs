@@ -1,7 +1,7 @@
 //! Geometry changes: an elongated segment is checked, and checks made for the old geometry are
 //! refused.
 
-use crate::support::{checker, deg};
+use crate::common::{checker, deg};
 use visuomotor::rig::{Rig, RigError, move_to};
 use visuomotor::robot::{ArmModel, MotionLimits, Segment, rest_pose};
 use visuomotor::sim::KinematicArm;

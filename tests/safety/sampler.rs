@@ -1,6 +1,6 @@
 //! The set-target sampler: seeded, resumable, and its targets are safe and in the workspace.
 
-use crate::support::checker;
+use crate::common::checker;
 use visuomotor::robot::ArmModel;
 use visuomotor::safety::{SamplerConfig, TargetSampler};
 

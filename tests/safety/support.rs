@@ -1,17 +1,10 @@
-//! Helpers of the safety tests: joint angles in degrees, the default checker, random commands.
+//! Helpers of the safety tests: random commands. (Joint angles in degrees and the default
+//! checker are in `tests/common/`.)
 
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use visuomotor::robot::{ArmModel, Joints};
-use visuomotor::safety::{SafetyChecker, SafetyConfig, SamplerConfig};
-
-pub fn deg(a: f64, b: f64, c: f64) -> Joints {
-    Joints::new(a.to_radians(), b.to_radians(), c.to_radians())
-}
-
-pub fn checker() -> SafetyChecker {
-    SafetyChecker::new(SafetyConfig::default())
-}
+use visuomotor::safety::SamplerConfig;
 
 /// Random joint commands, many deliberately bad: uniform over the full joint ranges (other IK
 /// branches, behind the base, into the floor), the elbow-up family, low poses over the table,

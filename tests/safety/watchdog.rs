@@ -1,7 +1,7 @@
 //! The watchdog: it stops a servo that sags into a zone, and flags joint overshoot and bad
 //! encoder readings.
 
-use crate::support::{checker, deg};
+use crate::common::{checker, deg};
 use visuomotor::rig::{Rig, RigError, move_to};
 use visuomotor::robot::{ArmModel, Joints, MotionLimits, rest_pose};
 use visuomotor::safety::ViolationKind;

@@ -1,6 +1,6 @@
 //! The workspace sphere segment of section III-C.
 
-use crate::support::checker;
+use crate::common::checker;
 
 #[test]
 fn workspace_volume_is_about_one_cubic_metre() {
