@@ -1,12 +1,14 @@
 //! One point-to-point move of 1 rad on joints 1-3 with settling, on the rapier arm and on the
 //! kinematic arm (issue 2's figure: target under 5 ms per move on the rapier arm).
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::{kinematic_arm, rapier_arm};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use visuomotor::rig::move_to;
-use visuomotor::robot::{ArmModel, Joints, MotionLimits, rest_pose};
-use visuomotor::safety::{SafetyChecker, SafetyConfig};
-use visuomotor::sim::{KinematicArm, RapierArm, ServoConfig};
+use visuomotor::robot::{ArmModel, Joints, rest_pose};
 
 fn moves(c: &mut Criterion) {
     let model = ArmModel::puma562().unwrap();
@@ -17,14 +19,7 @@ fn moves(c: &mut Criterion) {
     let b = a + Joints::new(1.0, 1.0, 1.0);
     let mut g = c.benchmark_group("move_1rad");
     g.sample_size(30);
-    let mut arm = RapierArm::new(
-        model.clone(),
-        SafetyChecker::new(SafetyConfig::default()),
-        MotionLimits::default(),
-        ServoConfig::default(),
-        a,
-    )
-    .unwrap();
+    let mut arm = rapier_arm(model.clone());
     let mut flip = false;
     g.bench_function("rapier", |bench| {
         bench.iter(|| {
@@ -33,13 +28,7 @@ fn moves(c: &mut Criterion) {
             black_box(move_to(&mut arm, &t).unwrap());
         })
     });
-    let mut kin = KinematicArm::new(
-        model,
-        SafetyChecker::new(SafetyConfig::default()),
-        MotionLimits::default(),
-        a,
-    )
-    .unwrap();
+    let mut kin = kinematic_arm(model);
     g.bench_function("kinematic", |bench| {
         bench.iter(|| {
             let t = if flip { a } else { b };

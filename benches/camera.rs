@@ -5,12 +5,16 @@
 //! figure), with the 10th and 90th percentiles. The full-frame render (export only) is timed
 //! too, for comparison.
 
+#[allow(dead_code)] // the bench uses a part of the camera tests' helpers
+#[path = "../tests/camera/support.rs"]
+mod support;
+
 use nalgebra::Point3;
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 use std::time::Instant;
-use visuomotor::camera::{StereoCameras, StereoConfig};
+use support::{cams, workspace_pose};
 use visuomotor::robot::{ArmModel, Joints};
 use visuomotor::stats::{Rule, quantile};
 
@@ -20,20 +24,13 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 
 fn main() {
     let model = ArmModel::puma562().expect("model");
-    let cams = StereoCameras::new(StereoConfig::default()).expect("cameras");
+    let cams = cams();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let shoulder = Point3::new(0.0, 0.0, 0.6718);
+    // Lamp positions in the workspace (the camera tests' sampler).
     let mut poses: Vec<(Joints, Point3<f64>)> = Vec::new();
     while poses.len() < 512 {
-        let q = Joints::new(
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-0.5..2.5),
-            rng.random_range(-3.5..0.5),
-        );
-        let p = model.lamp_position(&q);
-        if (p - shoulder).norm() <= 0.95 && p.x >= 0.3 && p.z >= 0.15 {
-            poses.push((q, p));
-        }
+        let q = workspace_pose(&model, &mut rng);
+        poses.push((q, model.lamp_position(&q)));
     }
     // Warm up.
     for (q, p) in poses.iter().cycle().take(20_000) {

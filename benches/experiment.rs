@@ -4,17 +4,18 @@
 //!
 //! `cargo bench --bench experiment` (set `VISUOMOTOR_BENCH_RAPIER=0` to skip the rapier run).
 
-use std::sync::atomic::AtomicBool;
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::{root, run, temp_path};
 use std::time::Instant;
-use visuomotor::experiment::{self, RunControl};
 use visuomotor::scenario::{RigKind, Scenario};
 use visuomotor::stats::{Rule, quantile};
 
 fn once(scn: &Scenario) -> f64 {
-    let out = std::env::temp_dir().join(format!("visuomotor-bench-{}", std::process::id()));
-    let stop = AtomicBool::new(false);
+    let out = temp_path("visuomotor-bench", "");
     let t0 = Instant::now();
-    let s = experiment::run(scn, &out, RunControl::new(&stop)).unwrap();
+    let s = run(scn, &out);
     let dt = t0.elapsed().as_secs_f64();
     let _ = std::fs::remove_dir_all(&out);
     assert_eq!(s.trials_done, scn.trials);
@@ -23,10 +24,7 @@ fn once(scn: &Scenario) -> f64 {
 
 fn main() {
     // `cargo bench` passes `--bench`; a filter argument selects nothing here.
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/fig7-neural-gas.toml"
-    );
+    let path = root().join("scenarios/fig7-neural-gas.toml");
     let mut scn = Scenario::load(path).unwrap();
     scn.oracle = false;
     scn.rig = RigKind::Kinematic;

@@ -2,18 +2,17 @@
 //! test, and the worst case of a path gliding just outside the clearance.
 //! `cargo bench --bench safety`
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::{checker, deg};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use visuomotor::robot::{ArmModel, Joints, rest_pose};
-use visuomotor::safety::{SafetyChecker, SafetyConfig};
-
-fn deg(a: f64, b: f64, c: f64) -> Joints {
-    Joints::new(a.to_radians(), b.to_radians(), c.to_radians())
-}
 
 fn bench(c: &mut Criterion) {
     let model = ArmModel::puma562().unwrap();
-    let checker = SafetyChecker::new(SafetyConfig::default());
+    let checker = checker();
     let rest = rest_pose();
     let cases = [
         // 1 rad of waist from the rest pose (lamp sweeps ~0.8 m over the table).
