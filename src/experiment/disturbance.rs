@@ -115,24 +115,17 @@ impl Disturbances {
         cams: &mut StereoCameras,
         nominal_sigma: f64,
     ) -> Result<(), DisturbanceError> {
-        let refused = |e: &dyn std::fmt::Display| DisturbanceError {
-            message: e.to_string(),
-        };
         for k in 0..2 {
             let (rot, trans, focal) = self.camera_drift[k];
             let offset = Isometry3::new(trans, rot);
-            cams.set_camera_pose_offset(k, offset)
-                .map_err(|e| refused(&e))?;
-            cams.set_focal_scale(k, focal).map_err(|e| refused(&e))?;
+            cams.set_camera_pose_offset(k, offset)?;
+            cams.set_focal_scale(k, focal)?;
         }
-        cams.set_noise_sigma(self.noise_sigma.unwrap_or(nominal_sigma))
-            .map_err(|e| refused(&e))?;
-        cams.set_lamp_dimming(self.dimming)
-            .map_err(|e| refused(&e))?;
+        cams.set_noise_sigma(self.noise_sigma.unwrap_or(nominal_sigma))?;
+        cams.set_lamp_dimming(self.dimming)?;
         cams.clear_reflexes();
         for (k, px, i) in &self.reflexes {
-            cams.add_reflex(*k, Vector2::new(px[0], px[1]), *i)
-                .map_err(|e| refused(&e))?;
+            cams.add_reflex(*k, Vector2::new(px[0], px[1]), *i)?;
         }
         Ok(())
     }

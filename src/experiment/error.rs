@@ -10,10 +10,11 @@
 //! their message and give the wrapped error as their [`std::error::Error::source`], so that
 //! `anyhow`'s `{:#}` in the binary prints the whole chain once.
 
-use crate::camera::DetectError;
+use crate::camera::{CameraError, DetectError};
 use crate::learn::LearnError;
 use crate::rig::RigError;
 use crate::robot::RobotError;
+use crate::validate::ConfigError;
 use std::path::PathBuf;
 
 use super::oracle::OracleError;
@@ -45,20 +46,21 @@ pub enum ExperimentError {
     /// The arm model could not be loaded.
     #[error(transparent)]
     Model(#[from] RobotError),
-    /// The rig could not be built, or refused a geometry change of the scenario's events.
+    /// The rig could not be built, or refused a geometry change of the scenario's events
+    /// (boxed: a rig error is large, and every `Result` of a run would carry its size).
     #[error(transparent)]
-    Rig(#[from] RigError),
+    Rig(Box<RigError>),
     /// The hardware rig could not reach its controller.
     #[error("connecting to the controller at {controller}")]
     Connect {
         /// The controller's address (`hardware.controller`).
         controller: String,
         #[source]
-        source: RigError,
+        source: Box<RigError>,
     },
-    /// The cameras could not be built from the scenario (the cameras' own message).
-    #[error("cameras: {0}")]
-    Cameras(String),
+    /// The cameras could not be built from the scenario.
+    #[error("cameras")]
+    Cameras(#[source] ConfigError),
     /// The cameras refused a disturbance of the scenario's events at a trial.
     #[error("trial {trial}: camera disturbance")]
     Disturbance {
@@ -72,11 +74,9 @@ pub enum ExperimentError {
 }
 
 /// The cameras refused a disturbance (a value outside what they accept): the cameras' message.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{message}")]
-pub struct DisturbanceError {
-    pub message: String,
-}
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(transparent)]
+pub struct DisturbanceError(#[from] pub CameraError);
 
 /// Why a [`super::Policy`] gave no move or no learning step. Its text is the `detail` of the
 /// failed trial.
@@ -108,4 +108,10 @@ pub enum ObserveError {
     /// The cameras did not find the lamp.
     #[error(transparent)]
     Detect(#[from] DetectError),
+}
+
+impl From<RigError> for ExperimentError {
+    fn from(e: RigError) -> Self {
+        ExperimentError::Rig(Box::new(e))
+    }
 }

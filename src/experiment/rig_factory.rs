@@ -32,7 +32,7 @@ pub fn build_rig_with_model(
             crate::hardware::HardwareRig::connect(model, safety, scn.motion, &scn.hardware)
                 .map_err(|source| ExperimentError::Connect {
                     controller: scn.hardware.controller.clone(),
-                    source,
+                    source: Box::new(source),
                 })?,
         ),
     })

@@ -130,8 +130,7 @@ impl<'a> RunState<'a> {
         let wall = Instant::now();
         let writer = ResultsWriter::create(out, scn)?;
         let rig = build_rig(scn)?;
-        let cams = StereoCameras::new(scn.cameras.clone())
-            .map_err(|e| ExperimentError::Cameras(e.to_string()))?;
+        let cams = StereoCameras::new(scn.cameras.clone()).map_err(ExperimentError::Cameras)?;
         Ok(RunState {
             scn,
             wall,
@@ -232,7 +231,7 @@ impl<'a> RunState<'a> {
                 policy.learner(),
             );
         }
-        if t % 100 == 0 {
+        if t.is_multiple_of(100) {
             self.writer.summary(
                 &self.averages,
                 self.rig.elapsed(),

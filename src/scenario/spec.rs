@@ -223,7 +223,7 @@ mod tests {
                 Some(2),
             ),
             (
-                "[motion]\nmax_velocity = [1.0, 0.0, 1.0]\n",
+                "[motion]\nmax_velocity = [1.0, 0.0, 1.0]\nmax_acceleration = [1.0, 1.0, 1.0]\n",
                 "motion.max_velocity",
                 Some(2),
             ),
