@@ -12,6 +12,7 @@ use visuomotor::robot::ArmModel;
 
 #[test]
 fn hardware_rig_agrees_with_direct_rapier_rig_over_30_seeded_moves() {
+    let _realtime = super::support::realtime();
     // The emulator as a separate process, on a port it picks and prints (killed if the test
     // fails before it ends on its own).
     let mut emu = EmulatorProcess::spawn(120);

@@ -12,6 +12,7 @@ use visuomotor::robot::Joints;
 
 #[test]
 fn estop_gives_a_typed_error_and_no_further_motion() {
+    let _realtime = super::support::realtime();
     let emu = emulator(FaultConfig::default());
     let mut hw = connect(emu.addr()).unwrap();
     let start = hw.encoders().unwrap();
@@ -78,6 +79,7 @@ fn estop_gives_a_typed_error_and_no_further_motion() {
 
 #[test]
 fn estop_from_the_fault_configuration() {
+    let _realtime = super::support::realtime();
     let emu = emulator(FaultConfig {
         estop_at: Some(0.05),
         ..FaultConfig::default()

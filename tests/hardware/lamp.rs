@@ -11,6 +11,7 @@ use visuomotor::rig::{Rig, RigError};
 
 #[test]
 fn lamp_switch_position_and_fallback_to_known_geometry() {
+    let _realtime = super::support::realtime();
     let emu = emulator(FaultConfig::default());
     let mut hw = connect(emu.addr()).unwrap();
     assert!(hw.lamp_on());

@@ -13,6 +13,7 @@ use visuomotor::robot::{ArmModel, Joints};
 
 #[test]
 fn command_beyond_a_joint_limit_is_refused_on_both_sides() {
+    let _realtime = super::support::realtime();
     // The controller enforces narrower limits on joint 1 than the URDF's +-160 deg.
     let urdf = ArmModel::puma562().unwrap().joint_limits();
     let emu = Emulator::spawn(EmulatorConfig {

@@ -14,6 +14,7 @@ use visuomotor::robot::Joints;
 
 #[test]
 fn corrupted_frames_are_rejected_and_never_acted_on() {
+    let _realtime = super::support::realtime();
     let emu = emulator(FaultConfig::default());
     let raw = Raw::hello(emu.addr());
     let scale = raw.scale();
@@ -66,6 +67,7 @@ fn corrupted_frames_are_rejected_and_never_acted_on() {
 
 #[test]
 fn five_percent_packet_loss_still_completes() {
+    let _realtime = super::support::realtime();
     let emu = emulator(FaultConfig {
         seed: 1,
         drop_rate: 0.05,
@@ -91,6 +93,7 @@ fn five_percent_packet_loss_still_completes() {
 
 #[test]
 fn delayed_and_reordered_packets_still_complete() {
+    let _realtime = super::support::realtime();
     let emu = emulator(FaultConfig {
         seed: 4,
         delay: 1.5 * TICK,
@@ -115,6 +118,7 @@ fn delayed_and_reordered_packets_still_complete() {
 
 #[test]
 fn late_commands_stop_the_arm_with_a_typed_late_error() {
+    let _realtime = super::support::realtime();
     // Every command from the host arrives one and a half ticks late.
     let emu = emulator(FaultConfig {
         direction: FaultDirection::Inbound,

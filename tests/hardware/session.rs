@@ -13,6 +13,7 @@ use visuomotor::robot::Joints;
 
 #[test]
 fn other_protocol_version_is_refused() {
+    let _realtime = super::support::realtime();
     let fake = UdpSocket::bind("127.0.0.1:0").unwrap();
     fake.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
     let addr = fake.local_addr().unwrap();
@@ -53,6 +54,7 @@ fn other_protocol_version_is_refused() {
 
 #[test]
 fn emulator_talks_only_to_the_host_that_said_hello() {
+    let _realtime = super::support::realtime();
     let emu = emulator(FaultConfig::default());
     let a = Raw::hello(emu.addr());
     // A second host gets no configuration ...

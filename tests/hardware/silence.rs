@@ -14,6 +14,7 @@ use visuomotor::robot::Joints;
 
 #[test]
 fn host_silence_holds_within_one_tick_and_latches_a_fault_after_five() {
+    let _realtime = super::support::realtime();
     let emu = emulator(FaultConfig::default());
     let raw = Raw::hello(emu.addr());
     let scale = raw.scale();
@@ -79,6 +80,7 @@ fn host_silence_holds_within_one_tick_and_latches_a_fault_after_five() {
 
 #[test]
 fn frozen_feedback_is_detected_and_both_sides_stop() {
+    let _realtime = super::support::realtime();
     let emu = emulator(FaultConfig {
         freeze_feedback_at: Some(0.1),
         ..FaultConfig::default()
@@ -109,6 +111,7 @@ fn frozen_feedback_is_detected_and_both_sides_stop() {
 
 #[test]
 fn controller_silence_is_a_timeout_and_a_missing_controller_a_handshake_error() {
+    let _realtime = super::support::realtime();
     let emu = emulator(FaultConfig::default());
     let mut hw = connect(emu.addr()).unwrap();
     emu.stop();

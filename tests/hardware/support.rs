@@ -35,3 +35,13 @@ pub fn random_target(rng: &mut ChaCha8Rng, from: &Joints) -> Joints {
         }
     }
 }
+
+/// The emulator tests run one at a time: each runs an emulator and a host at 8 ms ticks, whose
+/// deadlines (5 late or lost ticks latch a fault) are real time. Seventeen of them at once on a
+/// 2-core machine starved each other's threads (in a clean-clone CI run, two tests saw "commands
+/// arrived late" / "lost" that they did not inject). Hold the guard for the whole test.
+pub fn realtime() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    // A test that failed while holding it poisons it; the next one still runs alone.
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
