@@ -31,16 +31,16 @@
 //! difference is what the "winner takes most" scheme of section II-A and the averaged output of
 //! section II-B add.
 use anyhow::{Context, Result, bail};
-use nalgebra::{Matrix3x4, Vector3, Vector4};
-use rand::{RngExt, SeedableRng};
+use nalgebra::Vector4;
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use visuomotor::experiment::{self, LearnerPolicy, RunControl, RunSummary, Stream};
 use visuomotor::learn::{
-    self, InitRanges, JacobianUpdate, LearnError, LearnOutcome, Learner, LearnerConfig,
-    LearnerState, NeuralGasConfig, Recall, STATE_FORMAT_VERSION, Schedule, StepParams, TrialData,
-    Unit, UnitRecord,
+    self, JacobianUpdate, LearnError, LearnOutcome, Learner, LearnerConfig, LearnerState,
+    NeuralGasConfig, Recall, STATE_FORMAT_VERSION, Schedule, StepParams, TrialData, Unit,
+    UnitRecord,
 };
 use visuomotor::scenario::{RigKind, Scenario};
 
@@ -82,7 +82,7 @@ impl NearestTable {
         config.validate()?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let units = (0..config.units)
-            .map(|_| draw_unit(&config.init, &mut rng))
+            .map(|_| Unit::random(&config.init, &mut rng))
             .collect();
         Ok(NearestTable {
             config,
@@ -151,20 +151,6 @@ impl NearestTable {
         }
         best.0
     }
-}
-
-/// One unit drawn uniformly from `init`: `w` (4 draws), `θ` (3), `A` (12, row-major).
-fn draw_unit(init: &InitRanges, rng: &mut ChaCha8Rng) -> Unit {
-    let mut draw = |lo: f64, hi: f64| lo + (hi - lo) * rng.random::<f64>();
-    let w = Vector4::from_fn(|i, _| draw(init.input_min[i], init.input_max[i]));
-    let theta = Vector3::from_fn(|i, _| draw(init.output_min[i], init.output_max[i]));
-    let mut a = Matrix3x4::zeros();
-    for r in 0..3 {
-        for c in 0..4 {
-            a[(r, c)] = draw(-init.jacobian, init.jacobian);
-        }
-    }
-    Unit { w, theta, a }
 }
 
 impl Learner for NearestTable {

@@ -23,6 +23,21 @@ impl Unit {
     pub fn output(&self, u: &Vector4<f64>) -> Vector3<f64> {
         self.theta + self.a * (u - self.w)
     }
+
+    /// One unit drawn uniformly from `init`: `w` (4 draws), `θ` (3), then `A` (12, row by row);
+    /// the order of [`InitRanges`]. A learner of one's own draws its units with it too.
+    pub fn random(init: &InitRanges, rng: &mut ChaCha8Rng) -> Self {
+        let mut draw = |lo: f64, hi: f64| lo + (hi - lo) * rng.random::<f64>();
+        let w = Vector4::from_fn(|i, _| draw(init.input_min[i], init.input_max[i]));
+        let theta = Vector3::from_fn(|i, _| draw(init.output_min[i], init.output_max[i]));
+        let mut a = Matrix3x4::zeros();
+        for r in 0..3 {
+            for c in 0..4 {
+                a[(r, c)] = draw(-init.jacobian, init.jacobian);
+            }
+        }
+        Unit { w, theta, a }
+    }
 }
 
 /// The units of a network, stored as separate arrays (the ranking reads only `w`).
@@ -36,24 +51,16 @@ pub(crate) struct Units {
 impl Units {
     /// `n` units drawn uniformly from `init` (order of draws: see [`InitRanges`]).
     pub fn random(n: usize, init: &InitRanges, rng: &mut ChaCha8Rng) -> Self {
-        let mut draw = |lo: f64, hi: f64| lo + (hi - lo) * rng.random::<f64>();
         let mut units = Units {
             w: Vec::with_capacity(n),
             theta: Vec::with_capacity(n),
             a: Vec::with_capacity(n),
         };
         for _ in 0..n {
-            let w = Vector4::from_fn(|i, _| draw(init.input_min[i], init.input_max[i]));
-            let theta = Vector3::from_fn(|i, _| draw(init.output_min[i], init.output_max[i]));
-            let mut a = Matrix3x4::zeros();
-            for r in 0..3 {
-                for c in 0..4 {
-                    a[(r, c)] = draw(-init.jacobian, init.jacobian);
-                }
-            }
-            units.w.push(w);
-            units.theta.push(theta);
-            units.a.push(a);
+            let u = Unit::random(init, rng);
+            units.w.push(u.w);
+            units.theta.push(u.theta);
+            units.a.push(u.a);
         }
         units
     }
