@@ -341,12 +341,15 @@ fn main() -> Result<()> {
     if let Some(trials) = a.trials {
         scn.trials = trials;
     }
+    // The defaults that derive from the scenario (the initial boxes from the cameras and the
+    // sampler), as `experiment::run` fills them in for the built-in learners.
+    let scn = scn.resolved();
     let seed = experiment::stream_seed(scn.seed, Stream::Learner);
     let stop = AtomicBool::new(false);
 
     // The learner of one's own, through the same loop as the built-in ones.
     let table_dir = a.out.join("nearest_table");
-    let table = NearestTable::new(&scn.learner, seed)?;
+    let table = NearestTable::new(&scn.learner.config, seed)?;
     let mut policy = LearnerPolicy::new(Box::new(table));
     eprintln!(
         "nearest table: {} trials into {}",
@@ -366,7 +369,7 @@ fn main() -> Result<()> {
     }
 
     // The scenario's own learner (the neural gas of Fig. 7 by default), same scenario and seed.
-    let (name, folder) = match scn.learner {
+    let (name, folder) = match scn.learner.config {
         LearnerConfig::NeuralGas(_) => ("neural gas", "neural_gas"),
         LearnerConfig::ExtendedSom(_) => ("extended SOM", "extended_som"),
     };

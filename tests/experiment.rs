@@ -271,7 +271,7 @@ fn sweeps_run_in_parallel_and_do_not_depend_on_the_thread_count() {
     }
     assert_eq!(n, 4);
     let s: Scenario = Scenario::load(outs[0].join("units=40_seed=2/scenario.toml")).unwrap();
-    assert_eq!(s.learner.units(), 40);
+    assert_eq!(s.learner.config.units(), 40);
     assert_eq!(s.seed, 2);
 }
 

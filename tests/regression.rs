@@ -198,12 +198,12 @@ fn fig9_more_units_need_fewer_fine_moves() {
     let runs = scn.expand(&path).unwrap();
     let finals: Vec<(usize, RunSummary)> = runs
         .iter()
-        .filter(|(_, r)| [50, 300, 1000].contains(&r.learner.units()))
+        .filter(|(_, r)| [50, 300, 1000].contains(&r.learner.config.units()))
         .map(|(label, r)| {
             let out = common::temp_path("visuomotor-reg", &format!("fig9-{label}"));
             let s = common::run(r, &out);
             let _ = std::fs::remove_dir_all(&out);
-            (r.learner.units(), s)
+            (r.learner.config.units(), s)
         })
         .collect();
     // No run gets stuck: an arm that ended a trial just above the table once refused every

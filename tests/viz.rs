@@ -23,7 +23,6 @@ snapshots = [3]
 [learner]
 algorithm = "extended_som"
 lattice = [3, 3, 3]
-init = { output_min = [-0.8726646259971648, -0.6981317007977318, -3.9269908169872414], output_max = [0.8726646259971648, 1.7453292519943295, -1.6580627893946132] }
 
 [[events]]
 kind = "segment"

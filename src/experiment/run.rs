@@ -49,9 +49,11 @@ impl<'a> RunControl<'a> {
     }
 }
 
-/// Run one scenario (no sweep) with the learner, writing results into `out`.
+/// Run one scenario (no sweep) with the learner, writing results into `out`. The defaults that
+/// derive from the scenario are filled in first ([`Scenario::resolved`]).
 pub fn run(scn: &Scenario, out: &Path, control: RunControl) -> Result<RunSummary, ExperimentError> {
-    let net = learn::build(&scn.learner, stream_seed(scn.seed, Stream::Learner))?;
+    let scn = &scn.resolved();
+    let net = learn::build(&scn.learner.config, stream_seed(scn.seed, Stream::Learner))?;
     let mut policy = LearnerPolicy::new(net);
     run_with(scn, out, &mut policy, control)
 }
@@ -90,6 +92,7 @@ pub fn run_with(
     policy: &mut dyn Policy,
     mut control: RunControl,
 ) -> Result<RunSummary, ExperimentError> {
+    let scn = &scn.resolved();
     let mut run = RunState::start(scn, out)?;
     for obs in control.observers.iter_mut() {
         obs.on_start(scn, run.rig.as_ref(), &run.cams, policy.learner());

@@ -1,8 +1,10 @@
 //! Configuration of the two learners; defaults are the paper's section IV values.
 
+use super::init::InitRanges;
 use super::schedule::Schedule;
 use super::{LearnError, StepParams, exact};
-use serde::{Deserialize, Serialize};
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// Number of units of the paper's neural gas (section IV-A-1), the reference for
 /// [`NeuralGasConfig::scale_lambda_with_n`].
@@ -38,77 +40,6 @@ pub enum OutputLearning {
     /// is then pulled toward them, `ΔA_μ = A* - A_μ`, `Δθ_μ = θ* - θ_μ`, modulated by `ε' g'(k)`
     /// (or `ε' h'_rs`). For the winner this equals the collective step.
     TightCooperation,
-}
-
-/// Initial values of the units (section IV-A-1): all draws are uniform and come from the
-/// learner's seeded `ChaCha8Rng`, unit by unit in index order: `w` (4 draws), `θ` (3), `A`
-/// (12, row-major).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct InitRanges {
-    /// Lower corner of the box in which the reference vectors `w` start (pixels).
-    #[serde(with = "exact::array")]
-    pub input_min: [f64; 4],
-    /// Upper corner of that box (pixels). Default: two 560 × 480 cameras.
-    #[serde(with = "exact::array")]
-    pub input_max: [f64; 4],
-    /// Lower corner of the box in which the outputs `θ` start (rad).
-    #[serde(with = "exact::array")]
-    pub output_min: [f64; 3],
-    /// Upper corner of that box (rad). The paper gives no values; the default is `±π/2`, a
-    /// scenario should set the joint ranges its targets are drawn from.
-    #[serde(with = "exact::array")]
-    pub output_max: [f64; 3],
-    /// Every element of every `A` starts uniform in `[-jacobian, +jacobian]` (rad/pixel).
-    /// Default `2.7'`/pixel `= 7.853981633974483e-4` rad/pixel, as in the paper.
-    #[serde(with = "exact")]
-    pub jacobian: f64,
-}
-
-impl Default for InitRanges {
-    fn default() -> Self {
-        let half_pi = std::f64::consts::FRAC_PI_2;
-        InitRanges {
-            input_min: [0.0; 4],
-            input_max: [560.0, 480.0, 560.0, 480.0],
-            output_min: [-half_pi; 3],
-            output_max: [half_pi; 3],
-            jacobian: 2.7 * ARC_MINUTE,
-        }
-    }
-}
-
-impl InitRanges {
-    fn validate(&self) -> Result<(), LearnError> {
-        fn boxed(field: &str, lo: &[f64], hi: &[f64]) -> Result<(), LearnError> {
-            for (i, (&a, &b)) in lo.iter().zip(hi).enumerate() {
-                for (end, v) in [("min", a), ("max", b)] {
-                    if !v.is_finite() || v.abs() > INPUT_LIMIT {
-                        return Err(LearnError::config(
-                            format!("init.{field}_{end}[{i}]"),
-                            format!("{v} must be finite with magnitude <= {INPUT_LIMIT}"),
-                        ));
-                    }
-                }
-                if a > b {
-                    return Err(LearnError::config(
-                        format!("init.{field}_min[{i}]"),
-                        format!("{a} is above {field}_max[{i}] = {b}"),
-                    ));
-                }
-            }
-            Ok(())
-        }
-        boxed("input", &self.input_min, &self.input_max)?;
-        boxed("output", &self.output_min, &self.output_max)?;
-        if !self.jacobian.is_finite() || self.jacobian < 0.0 || self.jacobian > INPUT_LIMIT {
-            return Err(LearnError::config(
-                "init.jacobian",
-                format!("{} must be finite, in [0, {INPUT_LIMIT}]", self.jacobian),
-            ));
-        }
-        Ok(())
-    }
 }
 
 fn validate_common(
@@ -354,8 +285,9 @@ impl ExtendedSomConfig {
 /// output_learning = "collective"  # or "tight_cooperation"
 /// ```
 ///
-/// Unknown fields are rejected. `Default` is the paper's neural gas.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Unknown fields are rejected; `algorithm` may be left out (then the neural gas). `Default` is
+/// the paper's neural gas.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "algorithm", rename_all = "snake_case")]
 pub enum LearnerConfig {
     /// Section II-A-1.
@@ -367,6 +299,36 @@ pub enum LearnerConfig {
 impl Default for LearnerConfig {
     fn default() -> Self {
         LearnerConfig::NeuralGas(NeuralGasConfig::default())
+    }
+}
+
+/// The values of `algorithm`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Algorithm {
+    #[default]
+    NeuralGas,
+    ExtendedSom,
+}
+
+/// By hand, because serde's internally tagged enums require the tag: the table is read whole,
+/// `algorithm` taken out (the neural gas when absent) and the rest read as that algorithm's
+/// configuration, which rejects unknown fields.
+impl<'de> Deserialize<'de> for LearnerConfig {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let mut table = toml::Table::deserialize(d)?;
+        let algorithm = match table.remove("algorithm") {
+            None => Algorithm::default(),
+            Some(v) => v.try_into().map_err(|e: toml::de::Error| {
+                D::Error::custom(format!("algorithm: {}", e.message().trim()))
+            })?,
+        };
+        let rest = toml::Value::Table(table);
+        let config = match algorithm {
+            Algorithm::NeuralGas => rest.try_into().map(LearnerConfig::NeuralGas),
+            Algorithm::ExtendedSom => rest.try_into().map(LearnerConfig::ExtendedSom),
+        };
+        config.map_err(|e: toml::de::Error| D::Error::custom(e.message().trim()))
     }
 }
 
@@ -400,6 +362,14 @@ impl LearnerConfig {
         match self {
             LearnerConfig::NeuralGas(c) => &c.init,
             LearnerConfig::ExtendedSom(c) => &c.init,
+        }
+    }
+
+    /// The initial-value ranges, to fill in derived defaults.
+    pub fn init_mut(&mut self) -> &mut InitRanges {
+        match self {
+            LearnerConfig::NeuralGas(c) => &mut c.init,
+            LearnerConfig::ExtendedSom(c) => &mut c.init,
         }
     }
 }
@@ -461,6 +431,17 @@ mod tests {
         assert!(
             toml::from_str::<LearnerConfig>("algorithm = \"neural_gas\"\n[init]\nfoo = 1").is_err()
         );
+        // `algorithm` may be left out: the neural gas; a wrong one is named.
+        let c: LearnerConfig = toml::from_str("units = 100").unwrap();
+        assert!(matches!(c, LearnerConfig::NeuralGas(NeuralGasConfig { units: 100, .. })));
+        assert_eq!(
+            toml::from_str::<LearnerConfig>("").unwrap(),
+            LearnerConfig::default()
+        );
+        let e = toml::from_str::<LearnerConfig>("algorithm = \"gas\"").unwrap_err();
+        assert!(e.to_string().contains("algorithm"), "{e}");
+        let e = toml::from_str::<LearnerConfig>("lattice = [2, 2, 2]").unwrap_err();
+        assert!(e.to_string().contains("unknown field `lattice`"), "{e}");
         // JSON round trip of the whole config.
         let json = serde_json::to_string(&c).unwrap();
         assert_eq!(serde_json::from_str::<LearnerConfig>(&json).unwrap(), c);
@@ -486,8 +467,14 @@ mod tests {
         assert_eq!(ng(|c| c.min_dv_px = 0.0), "min_dv_px");
         assert_eq!(ng(|c| c.min_dv_px = f64::NAN), "min_dv_px");
         assert_eq!(ng(|c| c.cutoff = 1.0), "cutoff");
-        assert_eq!(ng(|c| c.init.input_max[2] = f64::NAN), "init.input_max[2]");
-        assert_eq!(ng(|c| c.init.output_min[1] = 2.0), "init.output_min[1]");
+        assert_eq!(
+            ng(|c| c.init.input_max = Some([1.0, 1.0, f64::NAN, 1.0])),
+            "init.input_max[2]"
+        );
+        assert_eq!(
+            ng(|c| c.init.output_min = Some([0.0, 2.0, 0.0])),
+            "init.output_min[1]"
+        );
         assert_eq!(ng(|c| c.init.jacobian = -1.0), "init.jacobian");
         let som = |f: fn(&mut ExtendedSomConfig)| {
             let mut c = ExtendedSomConfig::default();

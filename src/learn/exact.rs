@@ -126,6 +126,31 @@ pub mod array {
     }
 }
 
+/// The same encoding for optional fixed-size arrays (use as
+/// `#[serde(with = "exact::option_array", skip_serializing_if = "Option::is_none")]` together
+/// with `#[serde(default)]`): `Some` is written as [`array`] writes it, `None` is left out.
+pub mod option_array {
+    use super::*;
+
+    /// Serialize `Some([f64; N])` as [`array::serialize`]; `None` as a unit (normally skipped).
+    pub fn serialize<S: Serializer, const N: usize>(
+        v: &Option<[f64; N]>,
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(v) => super::array::serialize(v, s),
+            None => s.serialize_none(),
+        }
+    }
+
+    /// Deserialize a present array as `Some` (exactly `N` elements).
+    pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(
+        d: D,
+    ) -> Result<Option<[f64; N]>, D::Error> {
+        super::array::deserialize(d).map(Some)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #[derive(serde::Serialize, serde::Deserialize, Debug, PartialEq)]

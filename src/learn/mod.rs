@@ -61,6 +61,7 @@ mod check;
 mod config;
 mod error;
 mod exact;
+mod init;
 mod learner;
 mod neural_gas;
 mod outcome;
@@ -80,9 +81,10 @@ mod tests;
 pub use build::{build, from_state};
 pub use check::{check_finite, check_recall, check_trial};
 pub use config::{
-    ARC_MINUTE, ExtendedSomConfig, INPUT_LIMIT, InitRanges, LearnerConfig, MIN_DV_FLOOR,
-    NeuralGasConfig, OutputLearning, PAPER_N,
+    ARC_MINUTE, ExtendedSomConfig, INPUT_LIMIT, LearnerConfig, MIN_DV_FLOOR, NeuralGasConfig,
+    OutputLearning, PAPER_N,
 };
+pub use init::{FALLBACK_INPUT_BOX, FALLBACK_OUTPUT_BOX, InitRanges};
 pub use error::LearnError;
 pub use learner::Learner;
 pub use neural_gas::NeuralGas;

@@ -4,7 +4,7 @@
 //! learners must learn its inverse, image coordinates → joint angles, without being told the
 //! geometry.
 
-use super::config::InitRanges;
+use super::init::InitRanges;
 use super::{LearnError, LearnOutcome, Learner, Recall, TrialData};
 use nalgebra::{Matrix3, Vector3, Vector4};
 use rand::{Rng, RngExt};
@@ -135,8 +135,8 @@ impl ToyWorld {
     /// Initial ranges for a learner of this world: `w` in the images, `θ` in the target box.
     pub fn init_ranges(&self) -> InitRanges {
         InitRanges {
-            output_min: self.theta_min,
-            output_max: self.theta_max,
+            output_min: Some(self.theta_min),
+            output_max: Some(self.theta_max),
             ..InitRanges::default()
         }
     }

@@ -1,6 +1,6 @@
 //! Local-linear-map units (eq. 1) and the per-unit update kernels shared by both algorithms.
 
-use super::config::InitRanges;
+use super::init::InitRanges;
 use super::{JacobianUpdate, LearnOutcome, StepParams, TrialData};
 use nalgebra::{Matrix3x4, Vector3, Vector4};
 use rand::RngExt;
@@ -27,9 +27,10 @@ impl Unit {
     /// One unit drawn uniformly from `init`: `w` (4 draws), `θ` (3), then `A` (12, row by row);
     /// the order of [`InitRanges`]. A learner of one's own draws its units with it too.
     pub fn random(init: &InitRanges, rng: &mut ChaCha8Rng) -> Self {
+        let ((in_lo, in_hi), (out_lo, out_hi)) = (init.input_box(), init.output_box());
         let mut draw = |lo: f64, hi: f64| lo + (hi - lo) * rng.random::<f64>();
-        let w = Vector4::from_fn(|i, _| draw(init.input_min[i], init.input_max[i]));
-        let theta = Vector3::from_fn(|i, _| draw(init.output_min[i], init.output_max[i]));
+        let w = Vector4::from_fn(|i, _| draw(in_lo[i], in_hi[i]));
+        let theta = Vector3::from_fn(|i, _| draw(out_lo[i], out_hi[i]));
         let mut a = Matrix3x4::zeros();
         for r in 0..3 {
             for c in 0..4 {

@@ -7,6 +7,8 @@
 //!
 //! - [`Scenario`] (`spec.rs`): the keys, their defaults, reading and checking a file.
 //! - [`RigKind`] (`kind.rs`): which arm.
+//! - [`LearnerSection`] (`learner.rs`): `[learner]`, the learner's configuration and
+//!   [`OnRejected`], what a trial does with a refused command.
 //! - [`Event`] (`event.rs`): timed events and their checks.
 //! - [`Sweep`] (`sweep.rs`): several runs of one scenario, [`Scenario::expand`].
 //! - [`ScenarioError`] (`error.rs`): what is wrong, where.
@@ -15,6 +17,7 @@
 mod error;
 mod event;
 mod kind;
+mod learner;
 mod span;
 mod spec;
 mod sweep;
@@ -22,6 +25,7 @@ mod sweep;
 pub use error::{ScenarioError, ScenarioErrorKind};
 pub use event::Event;
 pub use kind::RigKind;
+pub use learner::{LearnerSection, OnRejected};
 pub use span::{key_location, line_col};
 pub use spec::Scenario;
 pub use sweep::Sweep;

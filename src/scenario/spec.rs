@@ -4,10 +4,10 @@
 use super::error::{ScenarioError, ScenarioErrorKind};
 use super::event::Event;
 use super::kind::RigKind;
+use super::learner::LearnerSection;
 use super::span::{key_location, line_col};
 use super::sweep::Sweep;
 use crate::camera::StereoConfig;
-use crate::learn::LearnerConfig;
 use crate::robot::MotionLimits;
 use crate::safety::{SafetyConfig, SamplerConfig};
 use crate::sim::ServoConfig;
@@ -39,7 +39,8 @@ pub struct Scenario {
     pub oracle: bool,
     /// Trials after which the learner's reference vectors are saved (Fig. 6), 1-based.
     pub snapshots: Vec<usize>,
-    pub learner: LearnerConfig,
+    /// `[learner]`: the algorithm, its parameters, and what a trial does with a refused command.
+    pub learner: LearnerSection,
     pub cameras: StereoConfig,
     pub safety: SafetyConfig,
     pub sampler: SamplerConfig,
@@ -65,7 +66,7 @@ impl Default for Scenario {
             return_to_rest: true,
             oracle: false,
             snapshots: Vec::new(),
-            learner: LearnerConfig::default(),
+            learner: LearnerSection::default(),
             cameras: StereoConfig::default(),
             safety: SafetyConfig::default(),
             sampler: SamplerConfig::default(),
@@ -152,7 +153,7 @@ impl Scenario {
 
     /// The sections, each checked by its own type, its keys prefixed with the section's name.
     fn validate_sections(&self) -> Result<(), ConfigError> {
-        self.learner.validate().map_err(|err| match err {
+        self.learner.config.validate().map_err(|err| match err {
             crate::learn::LearnError::InvalidConfig { field, reason } => {
                 ConfigError::new(field, reason).under("learner")
             }
@@ -173,9 +174,30 @@ impl Scenario {
         Ok(())
     }
 
+    /// The scenario as it is run: the defaults that derive from the scenario itself filled in.
+    /// The learner's initial boxes (section IV-A-1) that the file does not give: `w` in the
+    /// cameras' images (`[0, width]` × `[0, height]` for each), `θ` in the target sampler's
+    /// joint ranges (the paper: initialised "by a similar procedure", at random over the arm's
+    /// working range). Values the file gives stay. Idempotent; [`crate::experiment::run`] calls
+    /// it, so a scenario built in code gets the same defaults as one read from a file. (Not
+    /// done on reading, so that a sweep over the cameras or the sampler derives per point.)
+    pub fn resolved(&self) -> Scenario {
+        let mut s = self.clone();
+        let images = s
+            .cameras
+            .cameras
+            .each_ref()
+            .map(|c| (f64::from(c.width), f64::from(c.height)));
+        s.learner
+            .config
+            .init_mut()
+            .derive_missing(images, &s.sampler.joint_ranges);
+        s
+    }
+
     /// The scenario as it is run, with every default filled in, as TOML.
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self)
+        toml::to_string_pretty(&self.resolved())
             .unwrap_or_else(|e| format!("# could not serialise the scenario: {e}\n"))
     }
 }
