@@ -2,6 +2,11 @@
 
 mod common;
 
+#[path = "experiment/defaults.rs"]
+mod defaults;
+#[path = "experiment/generalisation.rs"]
+mod generalisation;
+
 use common::{bin, root, run, scenario};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -52,6 +57,22 @@ fn malformed_scenarios_give_one_clear_error_and_exit_code_2() {
             "[cameras]\nnoise = { sigma = -1.0 }\n",
             "cameras.noise.sigma",
         ),
+        (
+            "unknown_learner_key",
+            "[learner]\nunit = 100\n",
+            "unknown field `unit`",
+        ),
+        (
+            "bad_on_rejected",
+            "[learner]\non_rejected = \"retry\"\n",
+            "on_rejected: unknown variant `retry`",
+        ),
+        (
+            // 4e9 units need about 3 TB: refused before anything is allocated or written.
+            "too_large",
+            "rig = \"kinematic\"\n[learner]\nunits = 4000000000\n",
+            "too_large.toml:3:1: learner.units: too large for this machine: a run needs about",
+        ),
     ];
     for (name, text, expect) in cases {
         let p = dir.join(format!("{name}.toml"));
@@ -76,6 +97,10 @@ fn malformed_scenarios_give_one_clear_error_and_exit_code_2() {
                 "{name} {cmd}: expected `{expect}` in: {err}"
             );
             assert!(!err.contains("panicked"), "{name}: {err}");
+            assert!(
+                !o.exists(),
+                "{name} {cmd}: nothing is written for a bad scenario"
+            );
             assert_eq!(
                 err.lines().filter(|l| l.starts_with("error")).count(),
                 1,
@@ -286,17 +311,17 @@ fn oracle_runs_on_the_same_targets() {
     let so =
         experiment::run_with(&scn, &out.join("oracle"), &mut o, RunControl::new(&stop)).unwrap();
     let read = |p: &Path| -> Vec<String> {
-        std::fs::read_to_string(p)
-            .unwrap()
+        let text = std::fs::read_to_string(p).unwrap();
+        let x = text
             .lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .position(|h| h == "target_x_m")
+            .unwrap();
+        text.lines()
             .skip(1)
-            .map(|l| {
-                l.split(',')
-                    .skip(3 + 1)
-                    .take(3)
-                    .collect::<Vec<_>>()
-                    .join(",")
-            })
+            .map(|l| l.split(',').skip(x).take(3).collect::<Vec<_>>().join(","))
             .collect()
     };
     // Same target positions (columns target_x..z) in both runs.

@@ -58,6 +58,9 @@ pub enum ExperimentError {
         #[source]
         source: Box<RigError>,
     },
+    /// The scenario is too large for this machine (the estimate, by key).
+    #[error("the scenario cannot run on this machine")]
+    TooLarge(#[source] ConfigError),
     /// The cameras could not be built from the scenario.
     #[error("cameras")]
     Cameras(#[source] ConfigError),

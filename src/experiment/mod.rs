@@ -54,7 +54,7 @@ pub use error::{DisturbanceError, ExperimentError, ObserveError, PolicyError};
 pub use learner_policy::LearnerPolicy;
 pub use observe::{lamp_at, observe};
 pub use observer::{NoObserver, OnTrial, TrialObserver};
-pub use output::{ALPHA, MovePose, RunSummary, Stage, TrialRecord};
+pub use output::{ALPHA, Executed, MovePose, RunSummary, Stage, TrialRecord};
 pub use policy::Policy;
 pub use rest::go_to_rest;
 pub use rig_factory::{build_rig, build_rig_with_model};

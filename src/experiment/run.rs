@@ -53,6 +53,8 @@ impl<'a> RunControl<'a> {
 /// derive from the scenario are filled in first ([`Scenario::resolved`]).
 pub fn run(scn: &Scenario, out: &Path, control: RunControl) -> Result<RunSummary, ExperimentError> {
     let scn = &scn.resolved();
+    scn.check_memory(1, crate::scenario::physical_memory())
+        .map_err(ExperimentError::TooLarge)?;
     let net = learn::build(&scn.learner.config, stream_seed(scn.seed, Stream::Learner))?;
     let mut policy = LearnerPolicy::new(net);
     run_with(scn, out, &mut policy, control)
@@ -93,9 +95,17 @@ pub fn run_with(
     mut control: RunControl,
 ) -> Result<RunSummary, ExperimentError> {
     let scn = &scn.resolved();
+    scn.check_memory(1, crate::scenario::physical_memory())
+        .map_err(ExperimentError::TooLarge)?;
     let mut run = RunState::start(scn, out)?;
     for obs in control.observers.iter_mut() {
         obs.on_start(scn, run.rig.as_ref(), &run.cams, policy.learner());
+    }
+    if let Some(net) = policy.learner()
+        && scn.snapshots.contains(&0)
+    {
+        // Snapshot 0: the network as initialised, before the first trial.
+        run.writer.snapshot(0, net)?;
     }
     for t in 1..=scn.trials {
         if control.stop.load(Ordering::Relaxed) {

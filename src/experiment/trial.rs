@@ -2,15 +2,15 @@
 //! moves and the learning step, measured against the rig's truth (section III-D).
 
 use super::observe::observe;
-use super::output::{MovePose, Stage, TrialRecord};
+use super::output::{Executed, MovePose, Stage, TrialRecord};
 use super::policy::Policy;
 use super::rest::go_to_rest;
 use crate::camera::StereoCameras;
 use crate::learn::{self, TrialData};
 use crate::rig::{Rig, RigError, move_to};
 use crate::robot::Joints;
-use crate::safety::{CheckedMotion, TargetSampler};
-use crate::scenario::Scenario;
+use crate::safety::{CheckedMotion, RejectionKind, TargetSampler};
+use crate::scenario::{OnRejected, Scenario};
 use nalgebra::{Point3, Vector3, Vector4};
 use rand_chacha::ChaCha8Rng;
 
@@ -162,6 +162,71 @@ impl TrialContext<'_> {
             .map_err(|e| rig_failure(stage, &e, rec))
     }
 
+    /// Command `q` for a move the learning step uses (the coarse move, fine move 1): as
+    /// [`command`](Self::command) with `on_rejected = "skip"`; with `"nearest_safe"`, a refused
+    /// command is replaced by the nearest one the checker accepts (clamped into the joint
+    /// limits; a path into a zone stopped at its last safe point). Returns where the arm went
+    /// and the command executed (encoder units), which the learning step then uses.
+    fn command_for_learning(
+        &mut self,
+        q: &Joints,
+        stage: &str,
+        rec: &mut TrialRecord,
+    ) -> Result<(Joints, Joints), Failed> {
+        if self.scn.learner.on_rejected == OnRejected::Skip {
+            return Ok((self.command(q, stage, rec)?, *q));
+        }
+        let (motion, how) = self
+            .nearest_safe(&(q - self.offset))
+            .map_err(|e| rig_failure(stage, &e, rec))?;
+        let executed = motion.trajectory().to + self.offset;
+        let joints = self
+            .rig
+            .execute(&motion)
+            .map(|r| r.joints)
+            .map_err(|e| rig_failure(stage, &e, rec))?;
+        if rec.executed == Executed::AsCommanded {
+            rec.executed = how;
+        }
+        Ok((joints, executed))
+    }
+
+    /// The checked motion to the nearest pose to `target` (arm units) that the safety checker
+    /// accepts from where the arm is: `target` clamped into the joint limits, then, while the
+    /// straight path enters a zone, cut back to just before the point where it does (the path
+    /// is a prefix of the refused one, so it is safe up to there). The original refusal when
+    /// nothing of the path is safe or the command is not a number.
+    fn nearest_safe(&mut self, target: &Joints) -> Result<(CheckedMotion, Executed), RigError> {
+        /// Path fraction given up before the point where a path enters a zone.
+        const BACK_OFF: f64 = 0.02;
+        let from = self.rig.encoders()?;
+        let rig = &*self.rig;
+        let (model, limits) = (rig.model(), rig.motion_limits());
+        let mut how = Executed::AsCommanded;
+        let mut to = *target;
+        if to.iter().all(|x| x.is_finite()) {
+            for (k, (lo, hi)) in model.joint_limits().into_iter().enumerate() {
+                if to[k] < lo || to[k] > hi {
+                    to[k] = to[k].clamp(lo, hi);
+                    how = Executed::Clamped;
+                }
+            }
+        }
+        let mut refused = None;
+        for _ in 0..20 {
+            match rig.safety().check(model, &from, &to, &limits) {
+                Ok(m) => return Ok((m, how)),
+                Err(r) if r.kind == RejectionKind::Zone && r.at_fraction > BACK_OFF => {
+                    to = from + (to - from) * (r.at_fraction - BACK_OFF);
+                    how = Executed::StoppedShort;
+                    refused.get_or_insert(r);
+                }
+                Err(r) => return Err(RigError::Rejected(refused.unwrap_or(r))),
+            }
+        }
+        Err(RigError::Rejected(refused.expect("a zone refusal")))
+    }
+
     /// The coarse move `θ0` (16) for `u_target`, its error and where the cameras see the lamp
     /// after it, `v0`.
     fn coarse_move(
@@ -174,7 +239,7 @@ impl TrialContext<'_> {
             .policy
             .coarse(u_target, self.rig, self.cams)
             .map_err(|e| with_detail("coarse_output_invalid", e, rec))?;
-        let joints = self.command(&theta0, "coarse", rec)?;
+        let (joints, theta0) = self.command_for_learning(&theta0, "coarse", rec)?;
         let lamp = self.rig.lamp_truth().map_err(failed)?;
         rec.moves.push(MovePose {
             stage: Stage::Coarse,
@@ -201,12 +266,22 @@ impl TrialContext<'_> {
         let mut v_prev = v0;
         let mut first: Option<(Joints, Vector4<f64>)> = None;
         for n in 1..=self.scn.fine_moves {
-            let theta_n = self
+            let mut theta_n = self
                 .policy
                 .fine(&theta_prev, &v_prev, self.rig, self.cams)
                 .map_err(|e| with_detail("fine_output_invalid", e, rec))?;
             let stage = format!("fine{n}");
-            let joints = match self.command(&theta_n, &stage, rec) {
+            let moved = if first.is_none() {
+                // Fine move 1 is learned from: with "nearest_safe", what was executed.
+                self.command_for_learning(&theta_n, &stage, rec)
+                    .map(|(joints, executed)| {
+                        theta_n = executed;
+                        joints
+                    })
+            } else {
+                self.command(&theta_n, &stage, rec)
+            };
+            let joints = match moved {
                 Ok(joints) => joints,
                 Err(s) if first.is_none() => return Err(s),
                 Err(s) => {
@@ -247,6 +322,7 @@ impl TrialContext<'_> {
             .learn(trial)
             .map_err(|e| with_detail("learn_failed", e, rec))?;
         if let Some(o) = outcome {
+            rec.learned = true;
             rec.dv_px = Some(o.dv_norm);
             rec.jacobian_skipped = matches!(o.jacobian, learn::JacobianUpdate::SkippedSmallDv);
         }

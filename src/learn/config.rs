@@ -433,7 +433,10 @@ mod tests {
         );
         // `algorithm` may be left out: the neural gas; a wrong one is named.
         let c: LearnerConfig = toml::from_str("units = 100").unwrap();
-        assert!(matches!(c, LearnerConfig::NeuralGas(NeuralGasConfig { units: 100, .. })));
+        assert!(matches!(
+            c,
+            LearnerConfig::NeuralGas(NeuralGasConfig { units: 100, .. })
+        ));
         assert_eq!(
             toml::from_str::<LearnerConfig>("").unwrap(),
             LearnerConfig::default()

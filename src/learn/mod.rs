@@ -84,8 +84,8 @@ pub use config::{
     ARC_MINUTE, ExtendedSomConfig, INPUT_LIMIT, LearnerConfig, MIN_DV_FLOOR, NeuralGasConfig,
     OutputLearning, PAPER_N,
 };
-pub use init::{FALLBACK_INPUT_BOX, FALLBACK_OUTPUT_BOX, InitRanges};
 pub use error::LearnError;
+pub use init::{FALLBACK_INPUT_BOX, FALLBACK_OUTPUT_BOX, InitRanges};
 pub use learner::Learner;
 pub use neural_gas::NeuralGas;
 pub use outcome::{JacobianUpdate, LearnOutcome};

@@ -13,6 +13,9 @@ pub const ALPHA: f64 = crate::experiment::ALPHA;
 pub struct Row {
     pub trial: usize,
     pub status: String,
+    /// The `executed` column (`as_commanded`, `clamped`, `stopped_short`); `as_commanded` for
+    /// files written before it existed.
+    pub executed: String,
     pub coarse: Option<f64>,
     pub fine: Vec<Option<f64>>,
 }
@@ -20,6 +23,11 @@ pub struct Row {
 impl Row {
     pub fn ok(&self) -> bool {
         self.status == "ok"
+    }
+
+    /// Whether the coarse move or fine move 1 was executed other than commanded.
+    pub fn adjusted(&self) -> bool {
+        self.executed != "as_commanded"
     }
 }
 
@@ -66,6 +74,7 @@ impl Trials {
                 header,
             });
         };
+        let ce = col("executed");
         let fine_cols: Vec<usize> = (1..).map_while(|n| col(&format!("fine{n}_mm"))).collect();
         let num = |s: &str| {
             if s.is_empty() {
@@ -90,6 +99,9 @@ impl Trials {
             rows.push(Row {
                 trial,
                 status: f.get(cs).cloned().unwrap_or_default(),
+                executed: ce
+                    .and_then(|c| f.get(c).cloned())
+                    .unwrap_or_else(|| "as_commanded".into()),
                 coarse: f.get(cc).and_then(|s| num(s)),
                 fine: fine_cols
                     .iter()

@@ -4,8 +4,10 @@
 use super::{ArmModel, Joints};
 use serde::{Deserialize, Serialize};
 
-/// Velocity and acceleration limits of the commanded joints (rad/s, rad/s^2).
+/// Velocity and acceleration limits of the commanded joints (rad/s, rad/s^2). Either may be
+/// left out of a scenario's `[motion]` (then its default).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct MotionLimits {
     pub max_velocity: [f64; 3],
     pub max_acceleration: [f64; 3],

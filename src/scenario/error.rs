@@ -51,6 +51,17 @@ impl ScenarioError {
         }
     }
 
+    /// A value out of range in the scenario `text` read from `path`, placed at its key.
+    pub fn at_key(path: impl Into<PathBuf>, text: &str, e: ConfigError) -> Self {
+        let (line, column) = super::span::key_location(text, &e.key).unzip();
+        ScenarioError {
+            path: path.into(),
+            line,
+            column,
+            kind: ScenarioErrorKind::Invalid(e),
+        }
+    }
+
     /// The rejected key, for a value out of range.
     pub fn key(&self) -> Option<&str> {
         match &self.kind {

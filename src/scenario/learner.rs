@@ -12,14 +12,17 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 #[serde(rename_all = "snake_case")]
 pub enum OnRejected {
     /// The paper's behaviour: nothing moves, the trial fails (`status`
-    /// `coarse_rejected_limits`, `fine1_rejected_table`, ...) and teaches nothing.
-    #[default]
+    /// `coarse_rejected_limits`, `fine1_rejected_table`, ...) and teaches nothing. What the
+    /// figure scenarios say.
     Skip,
     /// Beyond the paper: the arm executes the nearest command the checker accepts (outside the
     /// limits: clamped into them; a path into a zone: stopped at the last safe point of the
     /// path), the trial goes on from there and learns from what was executed (`θ0_out` is the
     /// executed command, `v0` as seen, so eqs. (8)-(10) hold for it). `trials.csv` marks such
-    /// trials in `executed` (`clamped`, `stopped_short`). The default: see docs/scenarios.md.
+    /// trials in `executed` (`clamped`, `stopped_short`). The default (measured: see
+    /// docs/scenarios.md): with a good start it changes little, with a bad one it keeps every
+    /// trial teaching where `Skip` fails most of them for the whole run.
+    #[default]
     NearestSafe,
 }
 

@@ -11,9 +11,11 @@
 //!   [`OnRejected`], what a trial does with a refused command.
 //! - [`Event`] (`event.rs`): timed events and their checks.
 //! - [`Sweep`] (`sweep.rs`): several runs of one scenario, [`Scenario::expand`].
+//! - [`MemoryEstimate`] (`budget.rs`): what a run needs of the machine, checked on reading.
 //! - [`ScenarioError`] (`error.rs`): what is wrong, where.
 //! - [`key_location`] (`span.rs`): where a dotted key is written in the file.
 
+mod budget;
 mod error;
 mod event;
 mod kind;
@@ -22,6 +24,7 @@ mod span;
 mod spec;
 mod sweep;
 
+pub use budget::{MemoryEstimate, gib, physical_memory};
 pub use error::{ScenarioError, ScenarioErrorKind};
 pub use event::Event;
 pub use kind::RigKind;

@@ -5,7 +5,7 @@ use super::error::{ScenarioError, ScenarioErrorKind};
 use super::event::Event;
 use super::kind::RigKind;
 use super::learner::LearnerSection;
-use super::span::{key_location, line_col};
+use super::span::line_col;
 use super::sweep::Sweep;
 use crate::camera::StereoConfig;
 use crate::robot::MotionLimits;
@@ -37,7 +37,8 @@ pub struct Scenario {
     /// Also run the oracle baseline (true inverse kinematics, same cameras and fine moves) on the
     /// same targets.
     pub oracle: bool,
-    /// Trials after which the learner's reference vectors are saved (Fig. 6), 1-based.
+    /// Trials after which the learner's reference vectors are saved (Fig. 6), 1-based; 0 saves
+    /// the network as initialised, before the first trial.
     pub snapshots: Vec<usize>,
     /// `[learner]`: the algorithm, its parameters, and what a trial does with a refused command.
     pub learner: LearnerSection,
@@ -108,15 +109,13 @@ impl Scenario {
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "scenario".into());
         }
-        s.validate().map_err(|e| {
-            let (line, column) = key_location(text, &e.key).unzip();
-            ScenarioError {
-                path: path.to_path_buf(),
-                line,
-                column,
-                kind: ScenarioErrorKind::Invalid(e),
-            }
-        })?;
+        // A size the machine cannot hold is refused here, before anything is allocated.
+        s.validate()
+            .and_then(|()| s.check_memory(1, super::budget::physical_memory()))
+            .map_err(|e| ScenarioError::at_key(path, text, e))?;
+        if s.sweep.as_ref().is_some_and(|sw| sw.is_empty()) {
+            s.sweep = None;
+        }
         Ok(s)
     }
 

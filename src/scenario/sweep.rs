@@ -16,9 +16,18 @@ pub struct Sweep {
 }
 
 impl Sweep {
-    /// A sweep needs `key` with `values`, or `seeds`, or both.
+    /// Nothing to vary: an empty `[sweep]` table, which is a single run.
+    pub fn is_empty(&self) -> bool {
+        self.key.is_none() && self.values.is_empty() && self.seeds.is_empty()
+    }
+
+    /// A sweep needs `key` with `values`, or `seeds`, or both (or nothing at all: an empty
+    /// `[sweep]` is a single run).
     pub fn validate(&self) -> Result<(), crate::validate::ConfigError> {
         use crate::validate::ConfigError;
+        if self.is_empty() {
+            return Ok(());
+        }
         if self.key.is_some() == self.values.is_empty() {
             return Err(ConfigError::new(
                 "values",
@@ -70,7 +79,7 @@ impl Scenario {
     /// The runs of this scenario: itself, or one per sweep value and seed, each with a label
     /// (its sub-folder name).
     pub fn expand(&self, path: &Path) -> Result<Vec<(String, Scenario)>, ScenarioError> {
-        let Some(sw) = &self.sweep else {
+        let Some(sw) = self.sweep.as_ref().filter(|sw| !sw.is_empty()) else {
             return Ok(vec![(String::new(), self.clone())]);
         };
         let err = |kind| ScenarioError::nowhere(path, kind);

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use visuomotor::experiment::{self, RunControl, RunOutcome};
-use visuomotor::scenario::Scenario;
+use visuomotor::scenario::{self, Scenario, ScenarioError};
 use visuomotor::viz::{RerunTarget, VizConfig};
 
 #[derive(clap::Args)]
@@ -59,6 +59,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let display = Display::new(args.quiet);
     interrupt::install(&display);
     let runs = scn.expand(&args.scenario)?;
+    check_fits(&args.scenario, &runs)?;
     let single = runs.len() == 1;
     eprintln!(
         "running {} ({} run{}) into {}",
@@ -98,6 +99,21 @@ fn load_scenario(path: &Path, seed: Option<u64>, trials: Option<usize>) -> Resul
         scn.trials = t;
     }
     Ok(scn)
+}
+
+/// Refuse, before anything is written, a plan of runs that this machine cannot hold: the runs
+/// of a sweep go in parallel (one per core), so each must fit that many times.
+fn check_fits(path: &Path, runs: &[(String, Scenario)]) -> Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let at_once = cores.min(runs.len());
+    let physical = scenario::physical_memory();
+    for (_, run) in runs {
+        if let Err(e) = run.resolved().check_memory(at_once, physical) {
+            let text = std::fs::read_to_string(path).unwrap_or_default();
+            return Err(ScenarioError::at_key(path, &text, e).into());
+        }
+    }
+    Ok(())
 }
 
 /// The label of a run's bar or lines, and of its oracle pass's.

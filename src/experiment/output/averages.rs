@@ -1,6 +1,6 @@
 //! The moving averages of the positioning errors and the failure counts of a run.
 
-use super::record::TrialRecord;
+use super::record::{Executed, TrialRecord};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -15,6 +15,13 @@ pub struct Averages {
     pub fine: Vec<Option<f64>>,
     pub ok: usize,
     pub failed: BTreeMap<String, usize>,
+    /// Trials whose learning step ran (eqs. (3)-(10) / (12)-(14)); failed trials do not learn.
+    #[serde(default)]
+    pub learning_steps: usize,
+    /// Trials whose coarse move or fine move 1 was adjusted to be safe (`clamped`,
+    /// `stopped_short`; see `[learner] on_rejected`), per kind, whether they then failed or not.
+    #[serde(default)]
+    pub executed: BTreeMap<String, usize>,
     /// Moving average of fine move 1 after each trial (None before the first success).
     #[serde(skip)]
     pub fine1_history: Vec<Option<f64>>,
@@ -34,11 +41,20 @@ impl Averages {
             fine: vec![None; fine_moves],
             ok: 0,
             failed: BTreeMap::new(),
+            learning_steps: 0,
+            executed: BTreeMap::new(),
             fine1_history: Vec::new(),
         }
     }
 
     pub fn push(&mut self, rec: &TrialRecord) {
+        self.learning_steps += usize::from(rec.learned);
+        if rec.executed != Executed::AsCommanded {
+            *self
+                .executed
+                .entry(rec.executed.as_str().into())
+                .or_default() += 1;
+        }
         if rec.ok() {
             self.ok += 1;
             if let Some(c) = rec.coarse_mm {

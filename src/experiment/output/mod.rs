@@ -15,6 +15,6 @@ mod summary;
 mod writer;
 
 pub use averages::{ALPHA, Averages};
-pub use record::{MovePose, Stage, TrialRecord};
+pub use record::{Executed, MovePose, Stage, TrialRecord};
 pub use summary::{EventRecovery, RunSummary, geometry_events, recovery};
 pub use writer::{ResultsWriter, write_atomic};

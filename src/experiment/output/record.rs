@@ -24,12 +24,42 @@ pub struct MovePose {
     pub lamp: Point3<f64>,
 }
 
+/// How the moves the learning step uses (the coarse move and fine move 1) relate to what was
+/// commanded; see `[learner] on_rejected`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash, PartialOrd, Ord)]
+pub enum Executed {
+    /// Both moves as commanded (or the trial did not get to them).
+    #[default]
+    AsCommanded,
+    /// A command outside the joint limits was clamped into them.
+    Clamped,
+    /// A path into a zone was stopped at its last safe point (perhaps after clamping).
+    StoppedShort,
+}
+
+impl Executed {
+    /// The value as written in the `executed` column of `trials.csv`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Executed::AsCommanded => "as_commanded",
+            Executed::Clamped => "clamped",
+            Executed::StoppedShort => "stopped_short",
+        }
+    }
+}
+
 /// One trial's outcome.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialRecord {
     pub trial: usize,
     /// `ok` or the failure reason.
     pub status: String,
+    /// Whether the coarse move and fine move 1 were executed as commanded (the first
+    /// adjustment of the two).
+    pub executed: Executed,
+    /// Whether the learning step ran (a failed trial, and a trial of a policy that does not
+    /// learn, do not count as a learning step).
+    pub learned: bool,
     /// Error after the coarse move (mm, true geometry).
     pub coarse_mm: Option<f64>,
     /// Errors after fine moves 1..K (mm).
@@ -56,6 +86,8 @@ impl TrialRecord {
         TrialRecord {
             trial,
             status: "failed".into(),
+            executed: Executed::AsCommanded,
+            learned: false,
             coarse_mm: None,
             fine_mm: vec![None; fine_moves],
             target: None,

@@ -31,8 +31,17 @@ pub struct RunSummary {
     /// Moving averages at the last trial: `coarse`, `fine1`, ... (mm).
     pub final_error_mm: BTreeMap<String, Option<f64>>,
     pub ok_trials: usize,
+    /// Learning steps made: trials whose learning step ran (failed trials do not learn; the
+    /// oracle learns nothing). The learners' schedules run on this count.
+    #[serde(default)]
+    pub learning_steps: usize,
     /// Failed trials per reason.
     pub failed: BTreeMap<String, usize>,
+    /// Trials whose coarse move or fine move 1 was executed other than commanded, per kind
+    /// (`clamped`, `stopped_short`; `[learner] on_rejected = "nearest_safe"`). Such trials keep
+    /// their `status`, so they are counted in `ok_trials` or `failed` too.
+    #[serde(default)]
+    pub executed: BTreeMap<String, usize>,
     pub events: Vec<EventRecovery>,
     /// Simulated (or real) time in moves (s) and wall time (s).
     pub arm_time_s: f64,

@@ -70,7 +70,7 @@ impl ResultsWriter {
         write_atomic(&scenario_toml, scn.to_toml().as_bytes()).map_err(io_error(&scenario_toml))?;
         let csv_path = dir.join("trials.csv");
         let mut csv = File::create(&csv_path).map_err(io_error(&csv_path))?;
-        let mut header = String::from("trial,status,coarse_mm");
+        let mut header = String::from("trial,status,executed,coarse_mm");
         for n in 1..=scn.fine_moves {
             header += &format!(",fine{n}_mm");
         }
@@ -107,9 +107,10 @@ impl ResultsWriter {
     /// Append one trial's row (one write of a whole line, then flush).
     pub fn trial(&mut self, rec: &TrialRecord, _avg: &Averages) -> Result<(), ExperimentError> {
         let mut row = format!(
-            "{},{},{}",
+            "{},{},{},{}",
             rec.trial,
             csv_field(&rec.status),
+            rec.executed.as_str(),
             opt(rec.coarse_mm)
         );
         for n in 0..self.fine_moves {
@@ -201,7 +202,9 @@ impl ResultsWriter {
             interrupted: self.interrupted,
             final_error_mm,
             ok_trials: avg.ok,
+            learning_steps: avg.learning_steps,
             failed: avg.failed.clone(),
+            executed: avg.executed.clone(),
             events,
             arm_time_s,
             wall_time_s,
