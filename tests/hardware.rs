@@ -20,6 +20,8 @@ mod support;
 mod agreement;
 #[path = "hardware/config.rs"]
 mod config;
+#[path = "hardware/defects.rs"]
+mod defects;
 #[path = "hardware/decoder.rs"]
 mod decoder;
 #[path = "hardware/estop.rs"]

@@ -1,6 +1,7 @@
 //! The emulator's configuration (a TOML file for `visuomotor emulate-controller --config`).
 
 use super::faults::FaultConfig;
+use super::misbehave::Misbehaviour;
 use crate::hardware::protocol;
 use crate::robot::trajectory::CONTROL_CYCLE;
 use crate::sim::ServoConfig;
@@ -36,6 +37,15 @@ pub struct EmulatorConfig {
     pub max_seconds: f64,
     /// Stop when the first session ends (bye).
     pub once: bool,
+    /// Seed of the session ids. None (the default): drawn from the operating system's
+    /// randomness, so that a host left over from an earlier run cannot pass the session check.
+    /// Set it only where a test needs reproducible ids.
+    pub session_seed: Option<u64>,
+    /// The tick counter's value before the first tick (the first feedback has the tick after
+    /// it). Tests start it near `u32::MAX` to cross the wrap-around.
+    pub start_tick: u32,
+    /// Rules to break on purpose (`--misbehave`), for testing the conformance suite.
+    pub misbehave: Vec<Misbehaviour>,
     pub servo: ServoConfig,
     pub faults: FaultConfig,
 }
@@ -55,6 +65,9 @@ impl Default for EmulatorConfig {
             urdf: None,
             max_seconds: 3600.0,
             once: false,
+            session_seed: None,
+            start_tick: 0,
+            misbehave: Vec::new(),
             servo: ServoConfig::default(),
             faults: FaultConfig::default(),
         }

@@ -3,6 +3,7 @@
 use super::config::EmulatorConfig;
 use super::error::EmulatorError;
 use super::injection::InjectedFaults;
+use super::misbehave::Misbehaviour;
 use super::status::TickRecord;
 use crate::hardware::CycleTimer;
 use crate::hardware::protocol::{Command, EncoderScale, FaultCode, Status};
@@ -27,6 +28,8 @@ pub struct Emulator {
     pub(super) max_step: [i32; 3],
     pub(super) period: Duration,
     pub(super) rng: ChaCha8Rng,
+    /// Draws the session ids: from the OS unless `session_seed` is set.
+    pub(super) session_rng: ChaCha8Rng,
     /// Tick of the last feedback sent (the tick a command must echo).
     pub(super) tick: u32,
     pub(super) session: Option<Session>,
@@ -45,6 +48,13 @@ pub struct Emulator {
     pub(super) late_total: u16,
     pub(super) consecutive_lost: u16,
     pub(super) commands_applied: u64,
+    /// Setpoint commands applied (tracked): 0 means the host commanded no motion.
+    pub(super) setpoints_applied: u64,
+    /// Commands received in time but refused (ignored while faulted, or beyond a limit).
+    pub(super) refused: u64,
+    /// The setpoint at the start, and the largest distance (rad) of any setpoint from it.
+    pub(super) start_setpoint: [i32; 3],
+    pub(super) max_travel: f64,
     pub(super) rejected: u64,
     pub(super) rejected_checksum: u64,
     pub(super) foreign: u64,
@@ -119,11 +129,18 @@ impl Emulator {
                 .max(1)
         });
         let (socket, addr) = bind(listen)?;
-        let setpoint = scale
-            .to_counts(&arm.state().0)
-            .expect("start pose in range");
+        let setpoint = clamp_counts(
+            scale
+                .to_counts(&arm.state().0)
+                .expect("start pose in range"),
+            &limits,
+        );
         let period = Duration::from_secs_f64(config.tick_period);
         let rng = ChaCha8Rng::seed_from_u64(config.faults.seed);
+        let session_rng = match config.session_seed {
+            Some(seed) => ChaCha8Rng::seed_from_u64(seed),
+            None => rand::make_rng::<ChaCha8Rng>(),
+        };
         let timer = CycleTimer::new(config.tick_period);
         Ok(Emulator {
             socket,
@@ -134,7 +151,8 @@ impl Emulator {
             max_step,
             period,
             rng,
-            tick: 0,
+            session_rng,
+            tick: config.start_tick,
             session: None,
             sessions: 0,
             session_ended: false,
@@ -150,6 +168,10 @@ impl Emulator {
             late_total: 0,
             consecutive_lost: 0,
             commands_applied: 0,
+            setpoints_applied: 0,
+            refused: 0,
+            start_setpoint: setpoint,
+            max_travel: 0.0,
             rejected: 0,
             rejected_checksum: 0,
             foreign: 0,
@@ -178,18 +200,39 @@ impl Emulator {
         }
     }
 
-    /// Latch a fault and stop: the servos hold the measured position.
+    /// Whether the emulator breaks rule `m` on purpose.
+    pub(super) fn mis(&self, m: Misbehaviour) -> bool {
+        self.config.misbehave.contains(&m)
+    }
+
+    /// Latch a fault and stop: the servos hold the measured position. The first fault latched
+    /// stays until a reset; only the e-stop replaces it (the fault precedence).
     pub(super) fn latch(&mut self, code: FaultCode, joint: u8) {
-        if self.fault == FaultCode::None || code == FaultCode::EStop {
+        if self.fault == FaultCode::None
+            || code == FaultCode::EStop
+            || self.mis(Misbehaviour::Relatch)
+        {
             self.fault = code;
             self.fault_joint = joint;
         }
         self.hold_here();
     }
 
+    /// Hold the measured position, clamped into the joint limits: an arm at rest one count
+    /// beyond a limit (it tracked a setpoint exactly at the limit) must not be left with a
+    /// setpoint outside it, or the next move from the encoders would fault (issue 18, point 3).
     pub(super) fn hold_here(&mut self) {
         if let Some(c) = self.scale.to_counts(&self.arm.state().0) {
-            self.setpoint = c;
+            self.setpoint = if self.mis(Misbehaviour::ResetNoClamp) {
+                c
+            } else {
+                clamp_counts(c, &self.limits)
+            };
         }
     }
+}
+
+/// Counts clamped into the limits `[lo, hi]` of each joint.
+pub(super) fn clamp_counts(c: [i32; 3], limits: &[[i32; 2]; 3]) -> [i32; 3] {
+    std::array::from_fn(|k| c[k].clamp(limits[k][0], limits[k][1]))
 }

@@ -22,6 +22,8 @@
 //! - `controller`: the [`Emulator`]'s state, how it is built, its latched faults.
 //! - `session`: hello, bye and the commands of the host that said hello.
 //! - `tick`: one tick (command or hold, watchdog, arm cycle, feedback).
+//! - `misbehave`, `repair`: rules broken on purpose ([`Misbehaviour`]) for the conformance
+//!   suite, and the lenient decoding some of them need.
 //! - `injection`: fault injection on the datagrams ([`InjectedFaults`]).
 //! - `serve`, `handle`: the clock loop and the in-process [`EmulatorHandle`].
 //! - `status`: [`EmulatorStatus`], [`TickRecord`], [`EmulatorReport`]; `error`:
@@ -33,6 +35,8 @@ mod error;
 mod faults;
 mod handle;
 mod injection;
+mod misbehave;
+mod repair;
 mod serve;
 mod session;
 mod status;
@@ -44,4 +48,5 @@ pub use error::EmulatorError;
 pub use faults::{FaultConfig, FaultDirection};
 pub use handle::EmulatorHandle;
 pub use injection::InjectedFaults;
+pub use misbehave::Misbehaviour;
 pub use status::{EmulatorReport, EmulatorStatus, TickRecord};

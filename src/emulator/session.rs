@@ -3,7 +3,8 @@
 //! tick, are taken; every other frame is counted and ignored.
 
 use super::controller::{Emulator, Session};
-use crate::hardware::protocol::{self, CAP_LAMP_POSITION, Command, Frame, Hello};
+use super::misbehave::Misbehaviour as M;
+use crate::hardware::protocol::{self, CAP_LAMP_POSITION, Command, Frame, Hello, tick_delta};
 use crate::robot::trajectory::CONTROL_CYCLE;
 use rand::RngExt;
 use std::net::SocketAddr;
@@ -12,7 +13,7 @@ use std::time::Instant;
 impl Emulator {
     /// Handle a datagram that reached the controller.
     pub(super) fn receive(&mut self, bytes: &[u8], from: SocketAddr, now: Instant) {
-        let frame = match Frame::decode(bytes) {
+        let frame = match self.decode(bytes) {
             Ok(f) => f,
             Err(e) => {
                 self.rejected += 1;
@@ -43,9 +44,10 @@ impl Emulator {
 
     /// Whether a frame from `from` with session id `id` belongs to the current session.
     fn is_ours(&self, from: SocketAddr, id: u32) -> bool {
-        self.session
-            .as_ref()
-            .is_some_and(|s| s.host == from && s.id == id)
+        self.session.as_ref().is_some_and(|s| {
+            (s.host == from || self.mis(M::AcceptOtherAddress))
+                && (s.id == id || self.mis(M::AcceptOtherSession))
+        })
     }
 
     /// A hello: open a session if none is open (a repeated hello of the session's host is
@@ -58,7 +60,13 @@ impl Emulator {
                 return;
             }
             None => {
-                let id = self.rng.random::<u32>() | 1;
+                // From its own RNG (the OS's randomness unless a test seeds it), not from the
+                // fault injection's seeded one (issue 18, point 7).
+                let id = if self.mis(M::FixedSession) {
+                    0xa79a_3b6d
+                } else {
+                    self.session_rng.random::<u32>() | 1
+                };
                 self.session = Some(Session {
                     host: from,
                     id,
@@ -88,8 +96,9 @@ impl Emulator {
         self.send(&config, from, now);
     }
 
-    /// A command: taken for this tick if it echoes the tick and none was taken yet; one that
-    /// echoes an older tick is late.
+    /// A command: taken for this tick if it echoes the tick and none was taken yet (the first
+    /// wins); one that echoes an older tick is late, one that echoes a tick not yet sent is
+    /// dropped. Ticks compare across the wrap-around (`tick_delta`).
     fn on_command(&mut self, c: Command, from: SocketAddr) {
         if !self.is_ours(from, c.session) {
             self.foreign += 1;
@@ -99,16 +108,23 @@ impl Emulator {
         if let Some(s) = &mut self.session {
             s.armed = true;
         }
-        if c.tick == self.tick && self.tick != 0 {
-            if self.pending.is_none() {
+        let age = tick_delta(c.tick, self.tick);
+        if age == 0 && self.tick != 0 {
+            if self.pending.is_none() || self.mis(M::LastCommandWins) {
                 self.pending = Some(c);
             }
-        } else if c.tick < self.tick {
+        } else if age > 0 || c.tick == 0 {
             self.late_seen = true;
             self.late_frames += 1;
+            if self.mis(M::AcceptStaleTick) && self.pending.is_none() {
+                self.pending = Some(c);
+            }
         } else {
             // Echoes a tick not yet sent: not a real answer.
             self.rejected += 1;
+            if self.mis(M::AcceptFutureTick) && self.pending.is_none() {
+                self.pending = Some(c);
+            }
         }
     }
 }

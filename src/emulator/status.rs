@@ -24,8 +24,14 @@ pub struct EmulatorStatus {
     pub lost_total: u32,
     pub late_total: u16,
     pub consecutive_lost: u16,
-    /// Commands applied (any mode).
+    /// Commands carried out (any mode).
     pub commands_applied: u64,
+    /// Setpoint commands tracked: 0 means the host commanded no motion.
+    pub setpoints_applied: u64,
+    /// Commands in time but refused (ignored while a fault was latched, beyond a limit).
+    pub refused_commands: u64,
+    /// Largest distance (rad, any joint) of the setpoint from the start pose so far.
+    pub max_setpoint_travel: f64,
     /// Frames that failed to decode (bad checksum, length, magic, version, field).
     pub rejected_frames: u64,
     /// Of those, frames with a bad checksum.
@@ -85,6 +91,9 @@ impl Emulator {
             late_total: self.late_total,
             consecutive_lost: self.consecutive_lost,
             commands_applied: self.commands_applied,
+            setpoints_applied: self.setpoints_applied,
+            refused_commands: self.refused,
+            max_setpoint_travel: self.max_travel,
             rejected_frames: self.rejected,
             rejected_checksum: self.rejected_checksum,
             foreign_frames: self.foreign,

@@ -3,8 +3,11 @@
 //! feedback frame; and the controller's own checks of a command (joint limits, step limit).
 
 use super::controller::Emulator;
+use super::misbehave::Misbehaviour as M;
 use super::status::TickRecord;
-use crate::hardware::protocol::{self, Command, FaultCode, Feedback, Frame, Mode, Status};
+use crate::hardware::protocol::{
+    self, Command, FaultCode, Feedback, Frame, Mode, Status, next_tick,
+};
 use crate::robot::{Joints, LAMP_LINK};
 use std::net::SocketAddr;
 use std::time::Instant;
@@ -22,9 +25,12 @@ impl Emulator {
             }
         }
         let holding = self.take_command(cmd, late);
+        let travel = (self.scale.to_rad(&self.setpoint) - self.scale.to_rad(&self.start_setpoint))
+            .amax();
+        self.max_travel = self.max_travel.max(travel);
         let setpoint = self.scale.to_rad(&self.setpoint);
         self.arm.cycle(&setpoint);
-        self.tick = self.tick.wrapping_add(1).max(1);
+        self.tick = next_tick(self.tick);
 
         let (q, _) = self.arm.state();
         let mut status = self.status_bits(holding);
@@ -59,9 +65,10 @@ impl Emulator {
                 }
                 if self.consecutive_lost >= self.config.max_lost_cycles
                     && self.fault == FaultCode::None
+                    && !self.mis(M::NoLatchOnSilence)
                 {
                     self.latch(
-                        if late {
+                        if late && !self.mis(M::LostForLate) {
                             FaultCode::CommandsLate
                         } else {
                             FaultCode::CommandsLost
@@ -72,11 +79,17 @@ impl Emulator {
             }
             return true;
         };
-        self.applied_tick = c.tick;
+        // A command in time feeds the watchdog and switches the lamp even when it is refused;
+        // only a command carried out moves `applied_tick`, so that the host sees a refusal
+        // (issue 18, point 2).
         self.consecutive_lost = 0;
-        self.commands_applied += 1;
         self.lamp = c.lamp;
-        self.apply(&c);
+        if self.apply(&c) || self.mis(M::AppliedTickWhileFaulted) {
+            self.applied_tick = c.tick;
+            self.commands_applied += 1;
+        } else {
+            self.refused += 1;
+        }
         false
     }
 
@@ -134,36 +147,65 @@ impl Emulator {
         Some((bytes, host))
     }
 
-    /// Apply a valid, timely command.
-    fn apply(&mut self, c: &Command) {
+    /// Apply a valid, timely command, in the order of the fault precedence
+    /// (`docs/protocol.md`): a reset (refused while the e-stop is pressed); anything else is
+    /// ignored while a fault is latched; a stop latches fault 6; a setpoint beyond a joint limit
+    /// latches fault 4, then one beyond the step limit fault 5, each naming the first joint.
+    /// Returns whether the command was carried out (false: refused or ignored).
+    fn apply(&mut self, c: &Command) -> bool {
         match c.mode {
             Mode::Reset => {
-                if !self.estop {
-                    self.fault = FaultCode::None;
-                    self.fault_joint = 0;
-                    self.hold_here();
+                if self.estop {
+                    return false;
                 }
+                self.fault = FaultCode::None;
+                self.fault_joint = 0;
+                self.hold_here();
+                true
             }
-            _ if self.fault != FaultCode::None => {}
-            Mode::Hold => {}
-            Mode::Stop => self.latch(FaultCode::HostStop, 0),
-            Mode::Setpoint => {
-                for k in 0..3 {
-                    let [lo, hi] = self.limits[k];
-                    if c.setpoint[k] < lo || c.setpoint[k] > hi {
-                        self.latch(FaultCode::JointLimit, k as u8 + 1);
-                        return;
-                    }
+            _ if self.fault != FaultCode::None && !self.mis(M::ApplyWhileFaulted) => false,
+            Mode::Hold => true,
+            Mode::Stop => {
+                if self.mis(M::StopNoLatch) {
+                    self.hold_here();
+                } else {
+                    self.latch(FaultCode::HostStop, 0);
                 }
-                for k in 0..3 {
-                    let step = (c.setpoint[k] as i64 - self.setpoint[k] as i64).abs();
-                    if step > self.max_step[k] as i64 {
-                        self.latch(FaultCode::StepLimit, k as u8 + 1);
-                        return;
-                    }
+                true
+            }
+            Mode::Setpoint => {
+                if let Some((code, joint)) = self.setpoint_fault(&c.setpoint) {
+                    self.latch(code, joint);
+                    return false;
                 }
                 self.setpoint = c.setpoint;
+                self.setpoints_applied += 1;
+                true
             }
+        }
+    }
+
+    /// The fault a setpoint breaks: a joint limit before the step limit, the first joint named.
+    fn setpoint_fault(&self, sp: &[i32; 3]) -> Option<(FaultCode, u8)> {
+        let beyond_limit = |k: usize| sp[k] < self.limits[k][0] || sp[k] > self.limits[k][1];
+        let beyond_step = |k: usize| {
+            (sp[k] as i64 - self.setpoint[k] as i64).abs() > self.max_step[k] as i64
+        };
+        let first = |f: &dyn Fn(usize) -> bool| {
+            let mut joints = (0..3).filter(|&k| f(k));
+            if self.mis(M::NameLastJoint) {
+                joints.last()
+            } else {
+                joints.next()
+            }
+            .map(|k| k as u8 + 1)
+        };
+        let limit = first(&beyond_limit).map(|j| (FaultCode::JointLimit, j));
+        let step = first(&beyond_step).map(|j| (FaultCode::StepLimit, j));
+        if self.mis(M::StepBeforeJointLimit) {
+            step.or(limit)
+        } else {
+            limit.or(step)
         }
     }
 }

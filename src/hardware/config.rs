@@ -25,6 +25,10 @@ pub struct HardwareConfig {
     pub settle_speed: f64,
     /// Time allowed after the last setpoint to settle (s).
     pub settle_timeout: f64,
+    /// Every motion runs at this fraction of its planned speed (0 < speed_scale <= 1): the
+    /// setpoints of a move are spread over 1/speed_scale times as many control cycles. For
+    /// first runs on a real arm.
+    pub speed_scale: f64,
 }
 
 impl Default for HardwareConfig {
@@ -38,6 +42,7 @@ impl Default for HardwareConfig {
             settle_tolerance: 1e-4,
             settle_speed: 2e-3,
             settle_timeout: 3.0,
+            speed_scale: 1.0,
         }
     }
 }
@@ -70,6 +75,12 @@ impl HardwareConfig {
             ("settle_timeout", self.settle_timeout, 1e-3, 600.0),
         ] {
             in_range(key, v, lo, hi)?;
+        }
+        if !(self.speed_scale.is_finite() && self.speed_scale > 0.0 && self.speed_scale <= 1.0) {
+            return Err(ConfigError::new(
+                "speed_scale",
+                format!("must be in (0, 1], got {}", self.speed_scale),
+            ));
         }
         if !(1..=1000).contains(&self.hello_attempts) {
             return Err(ConfigError::new(

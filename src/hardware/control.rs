@@ -7,7 +7,7 @@ use super::config::HardwareConfig;
 use super::error::LinkError;
 use super::info::{ControllerInfo, link_timeout};
 use super::link_watch::{LinkWatch, Trouble};
-use super::protocol::{self, Command, FaultCode, Feedback, Frame, Mode};
+use super::protocol::{self, Command, FaultCode, Feedback, Frame, Mode, is_newer, tick_delta};
 use super::reading::Reading;
 use super::shared::{Job, Shared, State};
 use crate::robot::ArmModel;
@@ -47,7 +47,7 @@ fn feedback_error(f: &Feedback, last: Option<(u32, Instant)>, max_lost: u16) -> 
             code => LinkError::ControllerFault { code, tick: f.tick },
         })
     } else if let Some((t, _)) = last
-        && f.tick - t > max_lost as u32
+        && tick_delta(t, f.tick) > max_lost as i64
     {
         Some(LinkError::SequenceGap {
             from: t,
@@ -105,7 +105,7 @@ impl ControlTask {
             Ok(Frame::Feedback(f)) if f.session != self.info.session => {
                 self.shared.lock().stats.foreign += 1;
             }
-            Ok(Frame::Feedback(f)) if watch.last.is_some_and(|(t, _)| f.tick <= t) => {
+            Ok(Frame::Feedback(f)) if watch.last.is_some_and(|(t, _)| !is_newer(t, f.tick)) => {
                 self.shared.lock().stats.stale += 1;
                 watch.trouble = match watch.trouble {
                     Trouble::Frozen(t, r) if t == f.tick => Trouble::Frozen(t, r + 1),
@@ -153,11 +153,20 @@ impl ControlTask {
         let mut s = self.shared.lock();
         s.stats.feedback += 1;
         if let Some((t, at)) = last {
-            let missed = f.tick - t - 1;
+            let missed = tick_delta(t, f.tick) - 1;
             s.stats.missed += missed as u64;
             if missed == 0 {
                 s.timer.periods.push((now - at).as_secs_f64());
             }
+        }
+        // The feedback right after our answer tells its fate: applied (`applied_tick` is its
+        // tick), lost or late (`consecutive_lost` > 0), else received and refused.
+        if let Some(t) = s.last_sent.take()
+            && tick_delta(t, f.tick) == 1
+            && f.applied_tick != t
+            && f.consecutive_lost == 0
+        {
+            s.stats.refused += 1;
         }
         if let Some(e) = feedback_error(f, last, self.info.max_lost)
             && !s.reset
@@ -183,6 +192,7 @@ impl ControlTask {
         let sent = self.socket.send_to(&cmd, self.info.addr).is_ok();
         if sent {
             s.stats.commands_sent += 1;
+            s.last_sent = Some(f.tick);
         }
         s.timer.latencies.push(now.elapsed().as_secs_f64());
         self.shared.changed.notify_all();

@@ -16,7 +16,7 @@ use super::control::ControlTask;
 use super::error::LinkError;
 use super::handshake;
 use super::info::{ControllerInfo, link_timeout};
-use super::protocol::{FaultCode, Status};
+use super::protocol::{FaultCode, Status, tick_delta};
 use super::reading::Reading;
 use super::shared::{Job, MoveJob, Shared, State};
 use super::stats::LinkStats;
@@ -43,9 +43,14 @@ pub struct HardwareRig {
 }
 
 /// The trajectory's steps must fit the controller's step limit, or it would refuse them.
-fn check_step_limits(limits: &MotionLimits, info: &ControllerInfo) -> Result<(), LinkError> {
+/// (At `speed_scale` < 1 the steps are that much smaller.)
+fn check_step_limits(
+    limits: &MotionLimits,
+    info: &ControllerInfo,
+    speed_scale: f64,
+) -> Result<(), LinkError> {
     for k in 0..3 {
-        let step = limits.max_velocity[k] * info.cycle;
+        let step = limits.max_velocity[k] * info.cycle * speed_scale;
         if step > info.max_step[k] {
             return Err(LinkError::Config(ConfigError::new(
                 format!("motion.max_velocity[{k}]"),
@@ -76,7 +81,7 @@ impl HardwareRig {
             UdpSocket::bind(bind).map_err(|e| LinkError::io(&format!("bind {bind}"), e))?;
         let c = handshake::hello(&socket, controller, config)?;
         let info = ControllerInfo::from_config(controller, &c);
-        check_step_limits(&limits, &info)?;
+        check_step_limits(&limits, &info, config.speed_scale)?;
         let shared = Arc::new(Shared::new(info.tick_period));
         let task = ControlTask {
             socket,
@@ -153,7 +158,7 @@ impl HardwareRig {
         let seen_tick = self.reading()?.tick;
         let r = self.wait_for(self.link_timeout(), |s| {
             s.latest.is_some_and(|r| {
-                r.tick > seen_tick.wrapping_add(1)
+                tick_delta(seen_tick, r.tick) > 1
                     && r.fault == FaultCode::None
                     && !r.status.has(Status::ESTOP)
             })
@@ -268,7 +273,9 @@ impl Rig for HardwareRig {
         verify_fresh(&self.model, &r.joints, motion)?;
         let traj = *motion.trajectory();
         self.check_controller_limits(&traj.to)?;
-        let n = (traj.duration() / self.info.cycle).ceil() as usize;
+        // At speed_scale s the setpoints of the planned trajectory are spread over 1/s times as
+        // many cycles.
+        let n = (traj.duration() / (self.info.cycle * self.config.speed_scale)).ceil() as usize;
         self.shared.lock().job = Job::Move(MoveJob::new(traj, n));
         // Wall-clock budget: three times the ticks the move and its settling may take.
         let settle_cycles = (self.config.settle_timeout / self.info.cycle).ceil();

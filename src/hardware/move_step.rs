@@ -6,7 +6,7 @@
 
 use super::control::{Answer, ControlTask};
 use super::error::LinkError;
-use super::protocol::Mode;
+use super::protocol::{Mode, tick_delta};
 use super::reading::Reading;
 use super::shared::{Job, MoveJob};
 use super::stats::LinkStats;
@@ -22,10 +22,16 @@ impl ControlTask {
         stats: &mut LinkStats,
     ) -> (Job, Answer) {
         let scale = &self.info.scale;
+        let limits = &self.info.limits_counts;
+        // Holding where the arm is: the measured position clamped into the controller's limits
+        // (an arm at rest one count beyond a limit must not be commanded beyond it).
         let hold_here = |q: &Joints| {
-            scale
-                .to_counts(q)
-                .map_or((Mode::Hold, [0; 3]), |c| (Mode::Setpoint, c))
+            scale.to_counts(q).map_or((Mode::Hold, [0; 3]), |c| {
+                (
+                    Mode::Setpoint,
+                    std::array::from_fn(|k| c[k].clamp(limits[k][0], limits[k][1])),
+                )
+            })
         };
         let start = *m.start_tick.get_or_insert(r.tick);
         if let Some((idx, t)) = m.in_flight {
@@ -49,13 +55,10 @@ impl ControlTask {
             m.n
         };
         m.prev = Some((r.tick, r.joints));
-        let q = m.traj.at(idx as f64 * self.info.cycle);
-        let Some(counts) = scale.to_counts(&q).filter(|c| {
-            (0..3).all(|k| {
-                let [lo, hi] = self.info.limits_counts[k];
-                c[k] >= lo && c[k] <= hi
-            })
-        }) else {
+        let q = m
+            .traj
+            .at(idx as f64 * self.info.cycle * self.config.speed_scale);
+        let Some(counts) = scale.to_counts(&q).and_then(|c| clamp_near(c, limits)) else {
             return (
                 Job::Done(Err(LinkError::LimitViolation {
                     joint: 0,
@@ -74,10 +77,10 @@ impl ControlTask {
     fn settle(&self, m: &mut MoveJob, r: &Reading, start: u32) -> Option<(Job, Answer)> {
         let err = (r.joints - m.traj.to).amax();
         let speed = m.prev.map_or(f64::INFINITY, |(t, q)| {
-            (r.joints - q).amax() / ((r.tick - t).max(1) as f64 * self.info.cycle)
+            (r.joints - q).amax() / (tick_delta(t, r.tick).max(1) as f64 * self.info.cycle)
         });
         if err < self.config.settle_tolerance && speed < self.config.settle_speed {
-            let ticks = (r.tick - start) as usize;
+            let ticks = tick_delta(start, r.tick).max(0) as usize;
             let report = MoveReport {
                 joints: r.joints,
                 duration: ticks as f64 * self.info.cycle,
@@ -99,3 +102,22 @@ impl ControlTask {
         None
     }
 }
+
+/// Counts within [`LIMIT_SLACK`] counts of the limits, clamped into them; `None` if further
+/// out. A move from an arm at rest one count beyond a limit starts with setpoints a count beyond
+/// it; the controller would refuse them (fault 4), so they are clamped. Anything further out is
+/// an error of the plan, not of rounding.
+fn clamp_near(c: [i32; 3], limits: &[[i32; 2]; 3]) -> Option<[i32; 3]> {
+    let mut out = c;
+    for k in 0..3 {
+        let [lo, hi] = limits[k];
+        if c[k] < lo.saturating_sub(LIMIT_SLACK) || c[k] > hi.saturating_add(LIMIT_SLACK) {
+            return None;
+        }
+        out[k] = c[k].clamp(lo, hi);
+    }
+    Some(out)
+}
+
+/// Counts beyond a limit that a setpoint is clamped from rather than refused.
+const LIMIT_SLACK: i32 = 2;

@@ -58,6 +58,8 @@ pub(super) struct State {
     pub(super) shutdown: bool,
     pub(super) stats: LinkStats,
     pub(super) timer: CycleTimer,
+    /// Tick of the last command sent, until the next feedback tells whether it was applied.
+    pub(super) last_sent: Option<u32>,
 }
 
 pub(super) struct Shared {
@@ -79,6 +81,7 @@ impl Shared {
                 shutdown: false,
                 stats: LinkStats::default(),
                 timer: CycleTimer::new(tick_period),
+                last_sent: None,
             }),
             changed: Condvar::new(),
         }

@@ -20,4 +20,8 @@ pub struct LinkStats {
     pub foreign: u64,
     /// Setpoints sent again because the controller had not applied them.
     pub resent: u64,
+    /// Commands the controller received in time but refused: the next feedback had neither
+    /// their tick as `applied_tick` nor a lost tick (ignored while a fault was latched, or a
+    /// setpoint beyond a limit).
+    pub refused: u64,
 }

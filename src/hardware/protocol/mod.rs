@@ -11,12 +11,14 @@
 //! - `frame`: the header's constants, the [`Kind`]s and the five frames ([`Frame`]).
 //! - `fields`: the enumerated fields [`Status`], [`FaultCode`], [`Mode`].
 //! - `encode`, `decode`: [`Frame::encode`] and the strict [`Frame::decode`] ([`DecodeError`]).
+//! - `ticks`: the tick counter's wrap-around ([`next_tick`], [`tick_delta`]).
 //! - `units`: encoder counts ([`EncoderScale`]) and micrometres of the lamp position.
 
 mod decode;
 mod encode;
 mod fields;
 mod frame;
+mod ticks;
 mod units;
 
 #[cfg(test)]
@@ -28,6 +30,7 @@ pub use frame::{
     Bye, CAP_LAMP_POSITION, CRC_LEN, Command, Config, Feedback, Frame, HEADER_LEN, Hello, Kind,
     MAGIC, MAX_FRAME, VERSION,
 };
+pub use ticks::{is_newer, next_tick, tick_delta};
 pub use units::{
     EncoderScale, PUMA_COUNTS_PER_DEGREE, from_micrometres, puma_counts_per_rad, to_micrometres,
 };
