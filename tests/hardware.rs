@@ -20,10 +20,12 @@ mod support;
 mod agreement;
 #[path = "hardware/config.rs"]
 mod config;
-#[path = "hardware/defects.rs"]
-mod defects;
+#[path = "hardware/conformance.rs"]
+mod conformance;
 #[path = "hardware/decoder.rs"]
 mod decoder;
+#[path = "hardware/defects.rs"]
+mod defects;
 #[path = "hardware/estop.rs"]
 mod estop;
 #[path = "hardware/lamp.rs"]

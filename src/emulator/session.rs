@@ -75,6 +75,13 @@ impl Emulator {
                 });
                 self.sessions += 1;
                 self.frozen = None;
+                // The counters are the session's; the tick, the lamp and a latched fault carry
+                // over from the last session.
+                self.applied_tick = 0;
+                self.lost_total = 0;
+                self.late_total = 0;
+                self.consecutive_lost = 0;
+                self.pending = None;
                 id
             }
         };

@@ -25,8 +25,8 @@ impl Emulator {
             }
         }
         let holding = self.take_command(cmd, late);
-        let travel = (self.scale.to_rad(&self.setpoint) - self.scale.to_rad(&self.start_setpoint))
-            .amax();
+        let travel =
+            (self.scale.to_rad(&self.setpoint) - self.scale.to_rad(&self.start_setpoint)).amax();
         self.max_travel = self.max_travel.max(travel);
         let setpoint = self.scale.to_rad(&self.setpoint);
         self.arm.cycle(&setpoint);
@@ -64,7 +64,7 @@ impl Emulator {
                     self.late_total = self.late_total.saturating_add(1);
                 }
                 if self.consecutive_lost >= self.config.max_lost_cycles
-                    && self.fault == FaultCode::None
+                    && (self.fault == FaultCode::None || self.mis(M::Relatch))
                     && !self.mis(M::NoLatchOnSilence)
                 {
                     self.latch(
@@ -188,9 +188,8 @@ impl Emulator {
     /// The fault a setpoint breaks: a joint limit before the step limit, the first joint named.
     fn setpoint_fault(&self, sp: &[i32; 3]) -> Option<(FaultCode, u8)> {
         let beyond_limit = |k: usize| sp[k] < self.limits[k][0] || sp[k] > self.limits[k][1];
-        let beyond_step = |k: usize| {
-            (sp[k] as i64 - self.setpoint[k] as i64).abs() > self.max_step[k] as i64
-        };
+        let beyond_step =
+            |k: usize| (sp[k] as i64 - self.setpoint[k] as i64).abs() > self.max_step[k] as i64;
         let first = |f: &dyn Fn(usize) -> bool| {
             let mut joints = (0..3).filter(|&k| f(k));
             if self.mis(M::NameLastJoint) {

@@ -8,6 +8,7 @@
 //! - [`HardwareRig`]: the host side, an implementation of [`crate::rig::Rig`]: the session's
 //!   opening (`handshake`), the control task that answers every feedback (`control`,
 //!   `move_step`, `link_watch`) and the state it shares with the rig (`shared`).
+//! - [`conformance`]: the suite a controller implementer runs against their controller.
 //! - [`LinkError`]: every way the link can fail, converted into
 //!   [`crate::rig::RigError::Backend`].
 //!
@@ -20,6 +21,7 @@
 //! position is needed from the controller.
 
 mod config;
+pub mod conformance;
 mod control;
 mod crc;
 mod error;

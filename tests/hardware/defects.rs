@@ -91,7 +91,10 @@ fn session_ids_are_not_predictable_unless_seeded() {
         Raw::hello(emu.addr()).cfg.session
     };
     let (a, b) = (id(None), id(None));
-    assert_ne!(a, b, "two runs with the default configuration share a session id");
+    assert_ne!(
+        a, b,
+        "two runs with the default configuration share a session id"
+    );
     assert_ne!(a, 0xa79a_3b6d, "the id of the old seeded draw");
     assert_eq!(id(Some(5)), id(Some(5)));
 }
@@ -160,8 +163,14 @@ fn a_refused_command_is_visible_to_the_host() {
     for _ in 0..8 {
         raw.send(&raw.command(&f, Mode::Hold, [0; 3]));
         let next = raw.feedback();
-        assert_eq!(next.applied_tick, fb.tick, "a hold under a fault was applied");
-        assert_eq!(next.consecutive_lost, 0, "the refused holds feed the watchdog");
+        assert_eq!(
+            next.applied_tick, fb.tick,
+            "a hold under a fault was applied"
+        );
+        assert_eq!(
+            next.consecutive_lost, 0,
+            "the refused holds feed the watchdog"
+        );
         assert!(next.status.has(Status::FAULT));
         f = next;
     }

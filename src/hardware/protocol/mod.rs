@@ -22,6 +22,8 @@ mod ticks;
 mod units;
 
 #[cfg(test)]
+mod examples;
+#[cfg(test)]
 mod tests;
 
 pub use decode::DecodeError;

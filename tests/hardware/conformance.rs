@@ -1,0 +1,123 @@
+//! The conformance suite against the emulator: every check passes (with and without motion),
+//! and against each misbehaviour the matching check fails.
+
+use crate::common::emu_config;
+use crate::support::TICK;
+use visuomotor::emulator::{Emulator, EmulatorConfig, FaultConfig, Misbehaviour as M};
+use visuomotor::hardware::conformance::{
+    self, ConformanceOptions, ConformanceReport, MotionBox, Verdict,
+};
+use visuomotor::robot::{ArmModel, rest_pose};
+
+/// A box of +-0.3 rad around the rest pose, at 0.5 rad/s.
+pub fn rest_box() -> MotionBox {
+    let r = rest_pose();
+    MotionBox {
+        lo: [r[0] - 0.3, r[1] - 0.3, r[2] - 0.3],
+        hi: [r[0] + 0.3, r[1] + 0.3, r[2] + 0.3],
+        speed: 0.5,
+    }
+}
+
+/// The suite against an emulator with `config`.
+fn suite(config: EmulatorConfig, motion: Option<MotionBox>) -> ConformanceReport {
+    let emu = Emulator::spawn(config).unwrap();
+    let report = conformance::run(&ConformanceOptions {
+        controller: emu.addr(),
+        bind: "127.0.0.1:0".parse().unwrap(),
+        motion,
+    })
+    .unwrap();
+    let s = emu.stop();
+    if motion.is_none() {
+        assert_eq!(s.status.setpoints_applied, 0, "the suite commanded motion");
+    }
+    report
+}
+
+fn config(misbehave: Vec<M>) -> EmulatorConfig {
+    EmulatorConfig {
+        misbehave,
+        ..emu_config(TICK, FaultConfig::default())
+    }
+}
+
+#[test]
+fn every_check_passes_against_the_emulator() {
+    let _realtime = super::support::realtime();
+    for motion in [None, Some(rest_box())] {
+        let r = suite(config(vec![]), motion);
+        eprintln!("{}", r.table());
+        assert!(r.passed(), "{}", r.table());
+        let skipped = r
+            .checks
+            .iter()
+            .filter(|c| matches!(c.verdict, Verdict::Skipped(_)))
+            .count();
+        assert_eq!(skipped == 0, motion.is_some(), "{}", r.table());
+    }
+}
+
+/// The check each misbehaviour must fail.
+pub fn caught_by(m: M) -> &'static str {
+    match m {
+        M::IgnoreCrc => "drop.crc",
+        M::IgnoreMagic => "drop.magic",
+        M::IgnoreVersion => "drop.version",
+        M::IgnoreLength => "drop.length",
+        M::AcceptUnknownKind => "drop.kind",
+        M::IgnoreFlags => "drop.flags",
+        M::IgnoreReserved => "drop.reserved",
+        M::AcceptBadMode => "drop.mode",
+        M::AcceptBadLamp => "drop.lamp",
+        M::AcceptHoldSetpoint => "drop.hold-setpoint",
+        M::AcceptBadHello => "drop.hello-fields",
+        M::AcceptBadBye => "drop.bye-tick",
+        M::AcceptOtherSession => "drop.other-session",
+        M::AcceptOtherAddress => "drop.other-address",
+        M::AcceptStaleTick => "drop.stale-tick",
+        M::AcceptFutureTick => "drop.future-tick",
+        M::LastCommandWins => "drop.second-command",
+        M::Relatch => "fault.first-stays",
+        M::ApplyWhileFaulted => "fault.ignored-while-latched",
+        M::AppliedTickWhileFaulted => "fault.refused-while-latched",
+        M::StepBeforeJointLimit => "limit.joint-before-step",
+        M::NameLastJoint => "limit.first-joint",
+        M::NoLatchOnSilence => "silence.latch",
+        M::LostForLate => "silence.late",
+        M::StopNoLatch => "fault.stop",
+        M::ResetNoClamp => "fault.reset",
+        M::FixedSession => "session.new-id",
+    }
+}
+
+/// The emulator configuration that shows misbehaviour `m`: for `reset-no-clamp`, joint 1 starts
+/// beyond its limit (the defect shows only there).
+pub fn showing(m: M) -> EmulatorConfig {
+    let mut c = config(vec![m]);
+    if m == M::ResetNoClamp {
+        let u = ArmModel::puma562().unwrap().joint_limits();
+        c.joint_limits = Some([
+            [u[0].0, rest_pose()[0] - 0.2],
+            [u[1].0, u[1].1],
+            [u[2].0, u[2].1],
+        ]);
+    }
+    c
+}
+
+#[test]
+fn each_misbehaviour_fails_its_check() {
+    let _realtime = super::support::realtime();
+    let mut missed = Vec::new();
+    for &m in M::all() {
+        let r = suite(showing(m), Some(rest_box()));
+        let id = caught_by(m);
+        match r.verdict(id) {
+            Some(Verdict::Fail(why)) => eprintln!("{:<28} {id:<28} FAIL: {why}", m.name()),
+            other => missed.push(format!("{}: {id} gave {other:?}\n{}", m.name(), r.table())),
+        }
+        assert!(!r.passed());
+    }
+    assert!(missed.is_empty(), "{}", missed.join("\n"));
+}
