@@ -60,3 +60,42 @@ fn learning_through_the_emulator_matches_the_direct_rapier_rig() {
         sh.final_error_mm, ss.final_error_mm
     );
 }
+
+/// `visuomotor run --dry-run` with rig = "hardware" connects, checks the rest pose and the
+/// targets, and moves nothing: the emulator's report shows no setpoint applied and a setpoint
+/// that never left its start.
+#[test]
+fn dry_run_moves_nothing() {
+    use std::io::BufRead;
+    let mut emu = EmulatorProcess::spawn(60);
+    let dir = common::scratch("visuomotor-hwexp", "dry");
+    let scn = dir.join("hw.toml");
+    std::fs::write(
+        &scn,
+        format!(
+            "seed = 3\ntrials = 40\nrig = \"hardware\"\n[hardware]\ncontroller = \"{}\"\nspeed_scale = 0.25\n",
+            emu.addr
+        ),
+    )
+    .unwrap();
+    let out = common::bin()
+        .args(["run", scn.to_str().unwrap(), "--dry-run", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(out.status.success(), "{stdout}{stderr}");
+    assert!(stdout.contains("set-target poses of 40 trials"), "{stdout}");
+    assert!(!dir.join("out").exists(), "a dry run wrote results");
+    // The emulator ends after the dry run's bye (--once) and reports.
+    let mut report = String::new();
+    emu.stdout.read_line(&mut report).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&report).unwrap();
+    let s = &v["status"];
+    assert_eq!(s["setpoints_applied"], 0, "{report}");
+    assert_eq!(s["max_setpoint_travel"], 0.0, "{report}");
+    assert_eq!(s["sessions"], 1, "the dry run did not connect: {report}");
+}

@@ -121,3 +121,64 @@ fn each_misbehaviour_fails_its_check() {
     }
     assert!(missed.is_empty(), "{}", missed.join("\n"));
 }
+
+/// `visuomotor emulate-controller ARGS` on a loopback port it picks, at 8 ms ticks, and the
+/// address it prints.
+fn emulator_process(args: &[&str]) -> (std::process::Child, String) {
+    use std::io::BufRead;
+    let mut child = crate::common::bin()
+        .args(["emulate-controller", "--listen", "127.0.0.1:0", "--tick-ms", "8", "--max-seconds", "60"])
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let addr = line.trim().strip_prefix("listening ").unwrap().to_string();
+    (child, addr)
+}
+
+/// The command: exit 0 and every check passed against the emulator (without and with
+/// motion); non-zero with the failing check named against `--misbehave ignore-crc`.
+#[test]
+fn the_conformance_command_exits_non_zero_on_a_failure() {
+    let _realtime = super::support::realtime();
+    let r = rest_pose();
+    let b = format!(
+        "{},{},{},{},{},{}",
+        r[0].to_degrees() - 10.0,
+        r[0].to_degrees() + 10.0,
+        r[1].to_degrees() - 10.0,
+        r[1].to_degrees() + 10.0,
+        r[2].to_degrees() - 10.0,
+        r[2].to_degrees() + 10.0
+    );
+    for (mis, motion, ok) in [
+        (None, false, true),
+        (None, true, true),
+        (Some("ignore-crc"), false, false),
+    ] {
+        let mut args = vec![];
+        if let Some(m) = mis {
+            args.extend(["--misbehave", m]);
+        }
+        let (mut emu, addr) = emulator_process(&args);
+        let mut cmd = crate::common::bin();
+        cmd.args(["conformance", "--controller", &addr, "--bind", "127.0.0.1:0"]);
+        if motion {
+            cmd.args(["--allow-motion", "--box", &b, "--speed", "20"]);
+        }
+        let out = cmd.output().unwrap();
+        let _ = emu.kill();
+        let _ = emu.wait();
+        let table = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(out.status.success(), ok, "{mis:?} motion {motion}:\n{table}{}", String::from_utf8_lossy(&out.stderr));
+        if ok {
+            assert!(table.contains(" 0 failed"), "{table}");
+        } else {
+            assert!(table.lines().any(|l| l.starts_with("drop.crc") && l.contains("FAIL")), "{table}");
+        }
+    }
+}

@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use visuomotor::emulator::{Emulator, EmulatorConfig};
+use visuomotor::emulator::{Emulator, EmulatorConfig, Misbehaviour};
 
 #[derive(clap::Args)]
 pub struct EmulateArgs {
@@ -52,6 +52,13 @@ pub struct EmulateArgs {
     /// Press the e-stop this many seconds after the hello.
     #[arg(long)]
     estop_at: Option<f64>,
+    /// Break a rule of the protocol on purpose, to see the conformance suite catch it
+    /// (repeatable).
+    #[arg(long, value_name = "NAME")]
+    misbehave: Vec<Misbehaviour>,
+    /// Seed the session ids (default: the operating system's randomness).
+    #[arg(long)]
+    session_seed: Option<u64>,
 }
 
 pub fn run(args: EmulateArgs) -> Result<()> {
@@ -85,6 +92,8 @@ fn config(a: EmulateArgs) -> Result<EmulatorConfig> {
         cfg.listen = l;
     }
     cfg.allow_remote |= a.allow_remote;
+    cfg.misbehave.extend(a.misbehave);
+    cfg.session_seed = a.session_seed.or(cfg.session_seed);
     cfg.once |= a.once;
     if let Some(t) = a.tick_ms {
         cfg.tick_period = t / 1e3;

@@ -7,6 +7,8 @@
 //! Each subcommand is a `clap::Args` struct and a `run` function in its own module.
 
 mod check;
+mod conformance;
+mod dry_run;
 mod emulate_controller;
 mod figures;
 mod interrupt;
@@ -49,6 +51,10 @@ enum Command {
     /// Emulate the arm's controller: serve the hardware protocol (docs/protocol.md) from the
     /// rapier arm. Prints `listening IP:PORT` on the first line, a JSON report when it ends.
     EmulateController(emulate_controller::EmulateArgs),
+    /// Run the protocol conformance suite against a controller (docs/protocol.md) and print a
+    /// pass/fail table; exits non-zero if a check fails. Commands no motion unless
+    /// --allow-motion.
+    Conformance(conformance::ConformanceArgs),
 }
 
 fn main() -> ExitCode {
@@ -75,5 +81,6 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Pose(args) => pose::run(args),
         Command::Snapshot(args) => snapshot::run(args),
         Command::EmulateController(args) => emulate_controller::run(args),
+        Command::Conformance(args) => conformance::run(args),
     }
 }

@@ -28,6 +28,10 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// For rig = "hardware": connect, check the rest pose and every planned set-target pose
+    /// against the safety zones and the controller's limits, and move nothing.
+    #[arg(long)]
+    dry_run: bool,
     /// Log the run to Rerun (docs/rerun.md): `spawn` (start a viewer), `connect[=ADDR]` (a
     /// viewer already running, default 127.0.0.1:9876) or `save[=PATH]` (an .rrd file,
     /// default OUT/rerun.rrd).
@@ -52,6 +56,9 @@ struct Shared<'a> {
 
 pub fn run(args: RunArgs) -> Result<()> {
     let scn = load_scenario(&args.scenario, args.seed, args.trials)?;
+    if args.dry_run {
+        return crate::dry_run::run(&scn, &args.scenario);
+    }
     let out = args
         .out
         .clone()
