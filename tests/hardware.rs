@@ -36,7 +36,7 @@ mod limits;
 mod link_faults;
 #[path = "hardware/session.rs"]
 mod session;
-#[path = "hardware/speed.rs"]
-mod speed;
 #[path = "hardware/silence.rs"]
 mod silence;
+#[path = "hardware/speed.rs"]
+mod speed;

@@ -127,7 +127,15 @@ fn each_misbehaviour_fails_its_check() {
 fn emulator_process(args: &[&str]) -> (std::process::Child, String) {
     use std::io::BufRead;
     let mut child = crate::common::bin()
-        .args(["emulate-controller", "--listen", "127.0.0.1:0", "--tick-ms", "8", "--max-seconds", "60"])
+        .args([
+            "emulate-controller",
+            "--listen",
+            "127.0.0.1:0",
+            "--tick-ms",
+            "8",
+            "--max-seconds",
+            "60",
+        ])
         .args(args)
         .stdout(std::process::Stdio::piped())
         .spawn()
@@ -166,7 +174,13 @@ fn the_conformance_command_exits_non_zero_on_a_failure() {
         }
         let (mut emu, addr) = emulator_process(&args);
         let mut cmd = crate::common::bin();
-        cmd.args(["conformance", "--controller", &addr, "--bind", "127.0.0.1:0"]);
+        cmd.args([
+            "conformance",
+            "--controller",
+            &addr,
+            "--bind",
+            "127.0.0.1:0",
+        ]);
         if motion {
             cmd.args(["--allow-motion", "--box", &b, "--speed", "20"]);
         }
@@ -174,11 +188,21 @@ fn the_conformance_command_exits_non_zero_on_a_failure() {
         let _ = emu.kill();
         let _ = emu.wait();
         let table = String::from_utf8_lossy(&out.stdout);
-        assert_eq!(out.status.success(), ok, "{mis:?} motion {motion}:\n{table}{}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(
+            out.status.success(),
+            ok,
+            "{mis:?} motion {motion}:\n{table}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         if ok {
             assert!(table.contains(" 0 failed"), "{table}");
         } else {
-            assert!(table.lines().any(|l| l.starts_with("drop.crc") && l.contains("FAIL")), "{table}");
+            assert!(
+                table
+                    .lines()
+                    .any(|l| l.starts_with("drop.crc") && l.contains("FAIL")),
+                "{table}"
+            );
         }
     }
 }

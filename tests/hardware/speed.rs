@@ -32,9 +32,17 @@ fn speed_scale_slows_every_motion() {
     let _realtime = super::support::realtime();
     let (full_cycles, full_step) = one_move(1.0);
     let (half_cycles, half_step) = one_move(0.5);
-    eprintln!("cycles {full_cycles} -> {half_cycles}, largest step {full_step:.5} -> {half_step:.5} rad");
-    assert!(half_cycles as f64 >= 1.7 * full_cycles as f64, "{full_cycles} -> {half_cycles}");
-    assert!(half_step <= 0.5 * full_step * 1.05, "{full_step} -> {half_step}");
+    eprintln!(
+        "cycles {full_cycles} -> {half_cycles}, largest step {full_step:.5} -> {half_step:.5} rad"
+    );
+    assert!(
+        half_cycles as f64 >= 1.7 * full_cycles as f64,
+        "{full_cycles} -> {half_cycles}"
+    );
+    assert!(
+        half_step <= 0.5 * full_step * 1.05,
+        "{full_step} -> {half_step}"
+    );
     for bad in [0.0, -0.5, 1.5, f64::NAN] {
         let e = HardwareConfig {
             speed_scale: bad,

@@ -38,7 +38,10 @@ fn parse_box(text: &str, speed_deg: f64) -> Result<MotionBox> {
         .collect::<Result<_, _>>()
         .with_context(|| format!("--box {text}: not six numbers"))?;
     if v.len() != 6 {
-        bail!("--box needs six numbers lo1,hi1,lo2,hi2,lo3,hi3 (degrees), got {}", v.len());
+        bail!(
+            "--box needs six numbers lo1,hi1,lo2,hi2,lo3,hi3 (degrees), got {}",
+            v.len()
+        );
     }
     let mut b = MotionBox {
         lo: [0.0; 3],
@@ -47,7 +50,12 @@ fn parse_box(text: &str, speed_deg: f64) -> Result<MotionBox> {
     };
     for k in 0..3 {
         if !(v[2 * k].is_finite() && v[2 * k + 1].is_finite() && v[2 * k] < v[2 * k + 1]) {
-            bail!("--box: joint {} needs lo < hi, got {} {}", k + 1, v[2 * k], v[2 * k + 1]);
+            bail!(
+                "--box: joint {} needs lo < hi, got {} {}",
+                k + 1,
+                v[2 * k],
+                v[2 * k + 1]
+            );
         }
         b.lo[k] = v[2 * k].to_radians();
         b.hi[k] = v[2 * k + 1].to_radians();

@@ -46,7 +46,10 @@ pub fn run(scn: &Scenario, path: &Path) -> Result<()> {
 /// One run: connect, check, say bye. Returns the number of problems found.
 fn dry_run_one(label: &str, scn: &Scenario) -> Result<usize> {
     if scn.rig != RigKind::Hardware {
-        bail!("--dry-run is for rig = \"hardware\" (this scenario's rig is {:?})", scn.rig);
+        bail!(
+            "--dry-run is for rig = \"hardware\" (this scenario's rig is {:?})",
+            scn.rig
+        );
     }
     let model = ArmModel::puma562()?;
     let safety = SafetyChecker::new(scn.safety.clone());
@@ -72,24 +75,50 @@ fn dry_run_one(label: &str, scn: &Scenario) -> Result<usize> {
         problem(format!("the rest pose {} is refused: {e}", deg(&rest)));
     }
     if let Some(k) = outside_controller(&info, &rest) {
-        problem(format!("the rest pose is outside the controller's limit of joint {}", k + 1));
+        problem(format!(
+            "the rest pose is outside the controller's limit of joint {}",
+            k + 1
+        ));
     }
     if let Err(e) = safety.check(&model, &here, &rest, &scn.motion) {
-        problem(format!("the path from the arm to the rest pose is refused: {e}"));
+        problem(format!(
+            "the path from the arm to the rest pose is refused: {e}"
+        ));
     }
+    let (checked, redrawn) = check_targets(scn, &model, &safety, &info, &rest, &mut problem)?;
+    let stats = rig.stats();
+    rig.close();
+    println!(
+        "  checked the rest pose and {checked} set-target poses of {} trials ({redrawn} would be drawn again: path from rest refused); {} commands sent, all holds",
+        scn.trials, stats.commands_sent
+    );
+    Ok(problems)
+}
+
+/// Every trial's set-target pose as the experiment draws it (the sampler of the scenario's
+/// seed, drawn again while the path from rest is refused), checked against the zones and the
+/// controller's limits. Returns the poses checked and how many would be drawn again.
+fn check_targets(
+    scn: &Scenario,
+    model: &ArmModel,
+    safety: &SafetyChecker,
+    info: &ControllerInfo,
+    rest: &Joints,
+    problem: &mut impl FnMut(String),
+) -> Result<(usize, usize)> {
     let mut sampler = TargetSampler::new(scn.sampler, stream_seed(scn.seed, Stream::Targets));
     let (mut redrawn, mut checked) = (0usize, 0usize);
     for trial in 1..=scn.trials {
         let mut ok = false;
         for _ in 0..REDRAWS {
             let q = sampler
-                .sample(&model, &safety)
+                .sample(model, safety)
                 .map_err(|e| anyhow::anyhow!("trial {trial}: the target sampler failed: {e}"))?;
             checked += 1;
-            if let Err(e) = safety.check_pose(&model, &q) {
+            if let Err(e) = safety.check_pose(model, &q) {
                 problem(format!("trial {trial}: target {} refused: {e}", deg(&q)));
             }
-            if let Some(k) = outside_controller(&info, &q) {
+            if let Some(k) = outside_controller(info, &q) {
                 problem(format!(
                     "trial {trial}: target {} outside the controller's limit of joint {}",
                     deg(&q),
@@ -98,21 +127,17 @@ fn dry_run_one(label: &str, scn: &Scenario) -> Result<usize> {
             }
             // The experiment goes back to rest before a target it cannot reach directly, and
             // draws again when the path from rest is refused too.
-            if safety.check(&model, &rest, &q, &scn.motion).is_ok() {
+            if safety.check(model, rest, &q, &scn.motion).is_ok() {
                 ok = true;
                 break;
             }
             redrawn += 1;
         }
         if !ok {
-            problem(format!("trial {trial}: no target reachable from rest in {REDRAWS} draws"));
+            problem(format!(
+                "trial {trial}: no target reachable from rest in {REDRAWS} draws"
+            ));
         }
     }
-    let stats = rig.stats();
-    rig.close();
-    println!(
-        "  checked the rest pose and {checked} set-target poses of {} trials ({redrawn} would be drawn again: path from rest refused); {} commands sent, all holds",
-        scn.trials, stats.commands_sent
-    );
-    Ok(problems)
+    Ok((checked, redrawn))
 }

@@ -11,6 +11,7 @@
 //! - `probe`: the suite's protocol client.
 //! - `checks`, `drops`, `faults`, `motion`: the checks (handshake, timing, session; receiver
 //!   drop rules; faults and silence; motion and limits).
+//! - `suite`: [`run`], the checks in order.
 //! - `report`: [`Verdict`], [`CheckOutcome`], [`ConformanceReport`] and its table.
 
 mod checks;
@@ -19,12 +20,15 @@ mod faults;
 mod motion;
 mod probe;
 mod report;
+mod suite;
 
 pub use report::{CheckOutcome, ConformanceReport, Verdict};
+pub use suite::run;
 
-use crate::hardware::LinkError;
-use probe::Probe;
 use std::net::SocketAddr;
+
+/// One check: its id in the table, what it checks, and the function that runs it.
+type Entry = (&'static str, &'static str, probe::Check);
 
 /// The joint box and speed of the motion checks (`--allow-motion`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,43 +48,4 @@ pub struct ConformanceOptions {
     pub bind: SocketAddr,
     /// Motion checks inside this box; `None`: no motion at all.
     pub motion: Option<MotionBox>,
-}
-
-/// One check: its id in the table, what it checks, and the function that runs it.
-type Entry = (&'static str, &'static str, probe::Check);
-
-/// Run every check; fails only if the controller never answers a hello.
-pub fn run(opts: &ConformanceOptions) -> Result<ConformanceReport, LinkError> {
-    let mut probe = Probe::open(opts)?;
-    let mut list: Vec<Entry> = Vec::new();
-    list.extend_from_slice(checks::HANDSHAKE);
-    list.extend_from_slice(drops::DROPS);
-    list.extend_from_slice(faults::FAULTS);
-    let mut outcomes = Vec::new();
-    for (id, what, f) in list {
-        outcomes.push(probe.run_check(id, what, f));
-    }
-    probe.motion = opts.motion;
-    match opts.motion {
-        Some(_) => {
-            for (id, what, f) in motion::MOTION {
-                outcomes.push(probe.run_check(id, what, *f));
-            }
-        }
-        None => {
-            for (id, what, _) in motion::MOTION {
-                outcomes.push(CheckOutcome {
-                    id,
-                    what,
-                    verdict: Verdict::Skipped("needs --allow-motion".into()),
-                });
-            }
-        }
-    }
-    // The session checks end the session: last.
-    for (id, what, f) in checks::SESSION {
-        outcomes.push(probe.run_check(id, what, *f));
-    }
-    probe.bye();
-    Ok(ConformanceReport { checks: outcomes })
 }
