@@ -20,7 +20,12 @@ pub struct ConformanceArgs {
     allow_motion: bool,
     /// With --allow-motion: the joint box the arm may move in, degrees,
     /// `lo1,hi1,lo2,hi2,lo3,hi3`. The arm must be inside it.
-    #[arg(long = "box", value_name = "DEGREES", id = "joint_box")]
+    #[arg(
+        long = "box",
+        value_name = "DEGREES",
+        id = "joint_box",
+        allow_hyphen_values = true
+    )]
     joint_box: Option<String>,
     /// With --allow-motion: joint speed of the move (deg/s).
     #[arg(long, default_value_t = 5.0)]
