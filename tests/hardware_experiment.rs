@@ -99,3 +99,69 @@ fn dry_run_moves_nothing() {
     assert_eq!(s["max_setpoint_travel"], 0.0, "{report}");
     assert_eq!(s["sessions"], 1, "the dry run did not connect: {report}");
 }
+
+/// The dry run finds what the real run would trip on: targets beyond the controller's (narrower)
+/// limits are problems, and the command fails; a simulated rig is refused.
+#[test]
+fn dry_run_reports_targets_beyond_the_controllers_limits() {
+    use std::io::BufRead;
+    let dir = common::scratch("visuomotor-hwexp", "dry-limits");
+    let emu_cfg = dir.join("emu.toml");
+    // Joint 1 limited to +-0.3 rad: the sampler draws targets in +-1 rad.
+    let u = visuomotor::robot::ArmModel::puma562()
+        .unwrap()
+        .joint_limits();
+    std::fs::write(
+        &emu_cfg,
+        format!(
+            "joint_limits = [[-0.3, 0.3], [{}, {}], [{}, {}]]\n",
+            u[1].0, u[1].1, u[2].0, u[2].1
+        ),
+    )
+    .unwrap();
+    let mut child = common::bin()
+        .args([
+            "emulate-controller",
+            "--listen",
+            "127.0.0.1:0",
+            "--tick-ms",
+            "8",
+            "--once",
+        ])
+        .args(["--max-seconds", "60", "--config"])
+        .arg(&emu_cfg)
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let addr = line.trim().strip_prefix("listening ").unwrap().to_string();
+    let scn = dir.join("hw.toml");
+    std::fs::write(
+        &scn,
+        format!("seed = 3\ntrials = 20\nrig = \"hardware\"\n[hardware]\ncontroller = \"{addr}\"\n"),
+    )
+    .unwrap();
+    let out = common::bin()
+        .args(["run", scn.to_str().unwrap(), "--dry-run"])
+        .output()
+        .unwrap();
+    let _ = child.kill();
+    let _ = child.wait();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(2), "{stdout}");
+    assert!(
+        stdout.contains("outside the controller's limit of joint 1"),
+        "{stdout}"
+    );
+    let sim = dir.join("sim.toml");
+    std::fs::write(&sim, "trials = 2\nrig = \"rapier\"\n").unwrap();
+    let out = common::bin()
+        .args(["run", sim.to_str().unwrap(), "--dry-run"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--dry-run is for rig = \"hardware\""));
+}

@@ -34,6 +34,7 @@ pub fn run(scn: &Scenario, path: &Path) -> Result<()> {
     let runs = scn.expand(path)?;
     let mut problems = 0;
     for (label, run) in &runs {
+        let label = if label.is_empty() { &run.name } else { label };
         problems += dry_run_one(label, run)?;
     }
     if problems > 0 {
