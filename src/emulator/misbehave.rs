@@ -23,7 +23,7 @@ pub enum Misbehaviour {
     IgnoreFlags,
     /// Accept non-zero reserved bytes.
     IgnoreReserved,
-    /// Accept an undefined command mode (as hold).
+    /// Accept an undefined command mode (as a hold, its setpoint ignored).
     AcceptBadMode,
     /// Accept a lamp byte other than 0 or 1 (as on).
     AcceptBadLamp,

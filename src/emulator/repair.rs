@@ -86,7 +86,9 @@ impl Emulator {
                     b[30..32].fill(0);
                 }
                 if self.mis(M::AcceptBadMode) && b[28] > 3 {
+                    // An undefined mode taken as a hold (its setpoint ignored).
                     b[28] = 1;
+                    b[16..28].fill(0);
                 }
                 if self.mis(M::AcceptBadLamp) && b[29] > 1 {
                     b[29] = 1;

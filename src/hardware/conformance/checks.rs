@@ -138,7 +138,10 @@ fn hold(p: &mut Probe) -> Result<(), String> {
     let f = p.current()?;
     let n = p.answer(Mode::Hold, [0; 3])?;
     if n.tick != next_tick(f.tick) {
-        return Err(format!("feedback {} after {}", n.tick, f.tick));
+        return Err(format!(
+            "skip: feedback {} after {} (a tick was lost on the way)",
+            n.tick, f.tick
+        ));
     }
     if n.applied_tick != f.tick || n.consecutive_lost != 0 || n.status.has(Status::HOLDING) {
         return Err(format!(

@@ -168,8 +168,21 @@ fn reserved(p: &mut Probe) -> Result<(), String> {
 }
 
 fn mode(p: &mut Probe) -> Result<(), String> {
-    let b = edited(p, |b| b[28] = 7)?;
+    // It carries the current setpoint: a controller that took the undefined mode for a
+    // setpoint would not move.
+    let sp = p.current()?.setpoint;
+    let b = edited(p, |b| {
+        b[28] = 7;
+        set_setpoint(b, &sp);
+    })?;
     must_drop(p, &b, false).map(|_| ())
+}
+
+/// Write `sp` into a command's setpoint field.
+fn set_setpoint(b: &mut [u8], sp: &[i32; 3]) {
+    for k in 0..3 {
+        b[16 + 4 * k..20 + 4 * k].copy_from_slice(&sp[k].to_le_bytes());
+    }
 }
 
 fn lamp(p: &mut Probe) -> Result<(), String> {
@@ -181,11 +194,7 @@ fn hold_setpoint(p: &mut Probe) -> Result<(), String> {
     // A hold carrying the current setpoint (were it taken as a setpoint, nothing would move).
     let f = p.current()?;
     let sp = f.setpoint;
-    let b = edited(p, |b| {
-        for k in 0..3 {
-            b[16 + 4 * k..20 + 4 * k].copy_from_slice(&sp[k].to_le_bytes());
-        }
-    })?;
+    let b = edited(p, |b| set_setpoint(b, &sp))?;
     if sp == [0; 3] {
         return Err("skip: the setpoint is all zero".into());
     }
