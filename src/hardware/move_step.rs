@@ -121,3 +121,18 @@ fn clamp_near(c: [i32; 3], limits: &[[i32; 2]; 3]) -> Option<[i32; 3]> {
 
 /// Counts beyond a limit that a setpoint is clamped from rather than refused.
 const LIMIT_SLACK: i32 = 2;
+
+#[cfg(test)]
+mod tests {
+    use super::clamp_near;
+
+    #[test]
+    fn setpoints_just_beyond_a_limit_are_clamped_further_ones_refused() {
+        let limits = [[-100, 100], [-50, 50], [0, 10]];
+        assert_eq!(clamp_near([101, 0, 5], &limits), Some([100, 0, 5]));
+        assert_eq!(clamp_near([0, -52, 12], &limits), Some([0, -50, 10]));
+        assert_eq!(clamp_near([103, 0, 5], &limits), None);
+        assert_eq!(clamp_near([0, 0, -3], &limits), None);
+        assert_eq!(clamp_near([7, 8, 9], &limits), Some([7, 8, 9]));
+    }
+}
