@@ -20,8 +20,12 @@ mod support;
 mod agreement;
 #[path = "hardware/config.rs"]
 mod config;
+#[path = "hardware/conformance.rs"]
+mod conformance;
 #[path = "hardware/decoder.rs"]
 mod decoder;
+#[path = "hardware/defects.rs"]
+mod defects;
 #[path = "hardware/estop.rs"]
 mod estop;
 #[path = "hardware/lamp.rs"]
@@ -34,3 +38,5 @@ mod link_faults;
 mod session;
 #[path = "hardware/silence.rs"]
 mod silence;
+#[path = "hardware/speed.rs"]
+mod speed;
