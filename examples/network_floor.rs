@@ -47,7 +47,7 @@ use visuomotor::experiment::oracle::{self, Oracle};
 use visuomotor::learn::{self, Learner, LearnerState};
 use visuomotor::robot::ArmModel;
 use visuomotor::safety::{SafetyChecker, TargetSampler};
-use visuomotor::scenario::{Event, Scenario};
+use visuomotor::scenario::{Clock, Event, Scenario};
 use visuomotor::stats::{Rule, quantile};
 
 fn quantise(u: Vector4<f64>) -> Vector4<f64> {
@@ -158,12 +158,16 @@ fn main() -> Result<()> {
     }
     let mut model = ArmModel::puma562()?;
     for e in &scenario.events {
+        // A segment change on the trial clock happened if its trial is done; on the step clock
+        // if that many learning steps are.
+        let happened = e.when().is_ok_and(|w| match w.clock {
+            Clock::Trial => w.from as u64 <= at_trial_now,
+            Clock::Step => w.from as u64 <= state.steps,
+        });
         if let Event::Segment {
-            at_trial,
-            segment,
-            delta_mm,
+            segment, delta_mm, ..
         } = e
-            && *at_trial as u64 <= at_trial_now
+            && happened
         {
             model.change_segment(*segment, delta_mm * 1e-3)?;
         }

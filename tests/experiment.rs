@@ -2,6 +2,8 @@
 
 mod common;
 
+#[path = "experiment/clock.rs"]
+mod clock;
 #[path = "experiment/defaults.rs"]
 mod defaults;
 #[path = "experiment/generalisation.rs"]
@@ -161,7 +163,11 @@ fn a_run_writes_rows_summary_state_and_the_scenario_as_run() {
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     assert!(summary["final_error_mm"]["fine1"].as_f64().is_some());
-    assert!(summary["events"][0].get("recovery_trials").is_some());
+    // The event is recorded; with 29 learning steps before it there is no 200-step baseline,
+    // so no recovery figure (null, not a number that means nothing).
+    assert_eq!(summary["events"][0]["trial"].as_u64(), Some(30));
+    assert!(summary["events"][0]["baseline_mm"].is_null());
+    assert!(summary["events"][0]["recovery_steps"].is_null());
 }
 
 #[test]
@@ -354,7 +360,7 @@ fn disturbance_events_act_on_the_trials_they_cover() {
          [[events]]\nkind = \"reflex\"\ncamera = 1\nfrom_trial = 21\nto_trial = 28\npixel = [60.0, 60.0]\nintensity = 120.0\n",
     );
     // The schedule of disturbances.
-    let d = |t| Disturbances::at(&scn.events, t);
+    let d = |trial| Disturbances::at(&scn.events, visuomotor::scenario::Now { trial, step: 0 });
     assert_eq!(d(10).encoder_offset[1], 0.0);
     assert!(
         (d(16).encoder_offset[1] - 1f64.to_radians()).abs() < 1e-12,

@@ -102,8 +102,16 @@ fn check_reference(name: &str, t: &Trials) {
     }
 }
 
+/// The robust recovery of the first geometry event (learning steps, fine move 1), with a
+/// finite baseline; None (which the tests treat as a failure) when it did not recover.
 fn recovery(s: &RunSummary) -> Option<usize> {
-    s.events.first().and_then(|e| e.recovery_trials)
+    let e = s.events.first().expect("a geometry event");
+    assert!(
+        e.baseline_mm.is_some_and(f64::is_finite),
+        "baseline {:?}",
+        e.baseline_mm
+    );
+    e.recovery_steps
 }
 
 #[test]
@@ -136,8 +144,14 @@ fn fig7_neural_gas_curve_and_claims() {
     // Re-adaptation after +100 mm: the paper's "about 300 trials"; the issue's bound is 400.
     let r = recovery(&s).expect("recovers within the run");
     assert!(r <= 400, "recovery took {r} trials");
-    // The elongation is felt: the coarse error jumps.
-    assert!(t.average_at(0, 3050).unwrap() > 1.5 * t.average_at(0, 3000).unwrap());
+    // The elongation is felt: the coarse error jumps (the event is on the step clock, "after
+    // 3000 training steps": the trial it happened before is in the summary).
+    let at = s.events[0].trial;
+    assert!(
+        at > 3000,
+        "3000 learning steps take more than 3000 trials when trials fail"
+    );
+    assert!(t.average_at(0, at + 49).unwrap() > 1.5 * t.average_at(0, at - 1).unwrap());
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 use super::error::DisturbanceError;
 use crate::camera::StereoCameras;
-use crate::scenario::Event;
+use crate::scenario::{Event, Now};
 use nalgebra::{Isometry3, Vector2, Vector3};
 
 /// The time-dependent disturbances at one trial, from the scenario's events.
@@ -19,23 +19,9 @@ pub struct Disturbances {
     pub reflexes: Vec<(usize, [f64; 2], f64)>,
 }
 
-fn active(t: usize, from: usize, to: Option<usize>) -> bool {
-    t >= from && to.is_none_or(|to| t <= to)
-}
-
-fn ramp(t: usize, from: usize, to: usize) -> f64 {
-    if t < from {
-        0.0
-    } else if t >= to || to == from {
-        1.0
-    } else {
-        (t - from) as f64 / (to - from) as f64
-    }
-}
-
 impl Disturbances {
-    /// The disturbances in force at trial `t` (1-based).
-    pub fn at(events: &[Event], t: usize) -> Self {
+    /// The disturbances in force before a trial, at `now` (each event on its own clock).
+    pub fn at(events: &[Event], now: Now) -> Self {
         let mut d = Disturbances {
             camera_drift: [
                 (Vector3::zeros(), Vector3::zeros(), 1.0),
@@ -45,64 +31,53 @@ impl Disturbances {
             ..Default::default()
         };
         for ev in events {
-            d.add(ev, t);
+            d.add(ev, now);
         }
         d
     }
 
-    /// Add one event's disturbance at trial `t`.
-    fn add(&mut self, ev: &Event, t: usize) {
+    /// Add one event's disturbance at `now` (a validated event; one that is not adds nothing).
+    fn add(&mut self, ev: &Event, now: Now) {
+        let Ok(when) = ev.when() else {
+            return;
+        };
         match ev {
             Event::Segment { .. } => {}
             Event::CameraDrift {
                 camera,
-                from_trial,
-                to_trial,
                 rotation_deg,
                 translation_mm,
                 focal_scale,
+                ..
             } => {
-                let f = ramp(t, *from_trial, *to_trial);
+                let f = when.ramp(now);
                 let c = &mut self.camera_drift[*camera];
                 c.0 += Vector3::from(*rotation_deg).map(f64::to_radians) * f;
                 c.1 += Vector3::from(*translation_mm) * 1e-3 * f;
                 c.2 *= 1.0 + (focal_scale - 1.0) * f;
             }
             Event::EncoderDrift {
-                joint,
-                from_trial,
-                to_trial,
-                offset_deg,
+                joint, offset_deg, ..
             } => {
-                self.encoder_offset[joint - 1] +=
-                    offset_deg.to_radians() * ramp(t, *from_trial, *to_trial);
+                self.encoder_offset[joint - 1] += offset_deg.to_radians() * when.ramp(now);
             }
-            Event::Noise {
-                from_trial,
-                to_trial,
-                sigma,
-            } => {
-                if active(t, *from_trial, *to_trial) {
+            Event::Noise { sigma, .. } => {
+                if when.active(now) {
                     self.noise_sigma = Some(*sigma);
                 }
             }
             Event::Reflex {
                 camera,
-                from_trial,
-                to_trial,
                 pixel,
                 intensity,
+                ..
             } => {
-                if active(t, *from_trial, *to_trial) {
+                if when.active(now) {
                     self.reflexes.push((*camera, *pixel, *intensity));
                 }
             }
-            Event::Dimming {
-                from_trial,
-                to_trial,
-                factor,
-            } => {
-                if active(t, *from_trial, *to_trial) {
+            Event::Dimming { factor, .. } => {
+                if when.active(now) {
                     self.dimming *= factor;
                 }
             }

@@ -16,7 +16,7 @@ use crate::learn;
 use crate::rig::Rig;
 use crate::robot::{Joints, rest_pose};
 use crate::safety::TargetSampler;
-use crate::scenario::{Event, Scenario};
+use crate::scenario::{Event, Now, Scenario};
 use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -52,12 +52,21 @@ impl<'a> RunControl<'a> {
 /// Run one scenario (no sweep) with the learner, writing results into `out`. The defaults that
 /// derive from the scenario are filled in first ([`Scenario::resolved`]).
 pub fn run(scn: &Scenario, out: &Path, control: RunControl) -> Result<RunSummary, ExperimentError> {
+    run_learner(scn, out, control).map(|(summary, _)| summary)
+}
+
+/// [`run`], also giving the learning steps completed before each trial (the step clock).
+fn run_learner(
+    scn: &Scenario,
+    out: &Path,
+    control: RunControl,
+) -> Result<(RunSummary, Vec<usize>), ExperimentError> {
     let scn = &scn.resolved();
     scn.check_memory(1, crate::scenario::physical_memory())
         .map_err(ExperimentError::TooLarge)?;
     let net = learn::build(&scn.learner.config, stream_seed(scn.seed, Stream::Learner))?;
     let mut policy = LearnerPolicy::new(net);
-    run_with(scn, out, &mut policy, control)
+    run_clocked(scn, out, &mut policy, control, None)
 }
 
 /// The outcome of one run of a scenario: its sweep label (empty for a single run), the
@@ -73,27 +82,44 @@ pub fn run_with_oracle<'a: 'b, 'b>(
     oracle_observers: Vec<&'b mut dyn TrialObserver>,
 ) -> Result<(RunSummary, Option<RunSummary>), ExperimentError> {
     let stop = control.stop;
-    let summary = run(scn, dir, control)?;
+    let (summary, steps) = run_learner(scn, dir, control)?;
     let oracle = if scn.oracle {
         let mut policy = oracle::Oracle::new();
         let control = RunControl {
             stop,
             observers: oracle_observers,
         };
-        Some(run_with(scn, &dir.join("oracle"), &mut policy, control)?)
+        // The oracle does not learn: events on the step clock happen at the trials at which
+        // they happened to the learner, so both see the same disturbances on the same targets.
+        let dir = dir.join("oracle");
+        Some(run_clocked(scn, &dir, &mut policy, control, Some(&steps))?.0)
     } else {
         None
     };
     Ok((summary, oracle))
 }
 
-/// Run one scenario with any policy.
+/// Run one scenario with any policy. Events on the step clock follow the policy's own learning
+/// steps (a policy that does not learn stays at step 0).
 pub fn run_with(
     scn: &Scenario,
     out: &Path,
     policy: &mut dyn Policy,
-    mut control: RunControl,
+    control: RunControl,
 ) -> Result<RunSummary, ExperimentError> {
+    run_clocked(scn, out, policy, control, None).map(|(summary, _)| summary)
+}
+
+/// Run one scenario with any policy; the step clock from the policy's own learning steps, or
+/// from `borrowed_steps` (the learning steps before each trial of another run). Returns the
+/// summary and the step clock of each trial run.
+fn run_clocked(
+    scn: &Scenario,
+    out: &Path,
+    policy: &mut dyn Policy,
+    mut control: RunControl,
+    borrowed_steps: Option<&[usize]>,
+) -> Result<(RunSummary, Vec<usize>), ExperimentError> {
     let scn = &scn.resolved();
     scn.check_memory(1, crate::scenario::physical_memory())
         .map_err(ExperimentError::TooLarge)?;
@@ -107,17 +133,25 @@ pub fn run_with(
         // Snapshot 0: the network as initialised, before the first trial.
         run.writer.snapshot(0, net)?;
     }
+    let mut steps = Vec::with_capacity(scn.trials);
     for t in 1..=scn.trials {
         if control.stop.load(Ordering::Relaxed) {
             run.writer.interrupted = true;
             break;
         }
-        run.segment_events(t, &mut control.observers)?;
-        let offset = run.disturb(t)?;
-        let rec = run.trial(t, &offset, policy);
+        let step = match borrowed_steps {
+            Some(s) => s.get(t - 1).or(s.last()).copied().unwrap_or(0),
+            None => run.averages.learning_steps,
+        };
+        let now = Now { trial: t, step };
+        steps.push(step);
+        run.segment_events(now, &mut control.observers)?;
+        let offset = run.disturb(now)?;
+        let mut rec = run.trial(t, &offset, policy);
+        rec.learning_step = step;
         run.record(t, &rec, policy, &mut control.observers)?;
     }
-    run.finish(policy, &mut control.observers)
+    Ok((run.finish(policy, &mut control.observers)?, steps))
 }
 
 /// The state of a run between its trials.
@@ -135,6 +169,8 @@ struct RunState<'a> {
     cam_rng: ChaCha8Rng,
     rest: Joints,
     averages: Averages,
+    /// Which of the scenario's events have fired (segment changes happen once).
+    fired: Vec<bool>,
 }
 
 impl<'a> RunState<'a> {
@@ -156,24 +192,27 @@ impl<'a> RunState<'a> {
             cam_rng: ChaCha8Rng::seed_from_u64(stream_seed(scn.seed, Stream::Cameras)),
             rest: rest_pose(),
             averages: Averages::new(scn.fine_moves),
+            fired: vec![false; scn.events.len()],
         })
     }
 
-    /// The geometry events due before trial `t` (segment changes).
+    /// The geometry events due before the trial at `now` (segment changes), each once: on the
+    /// step clock a step count lasts over failed trials.
     fn segment_events(
         &mut self,
-        t: usize,
+        now: Now,
         observers: &mut [&mut dyn TrialObserver],
     ) -> Result<(), ExperimentError> {
         let scn = self.scn;
-        for ev in &scn.events {
+        let t = now.trial;
+        for (i, ev) in scn.events.iter().enumerate() {
             if let Event::Segment {
-                at_trial,
-                segment,
-                delta_mm,
+                segment, delta_mm, ..
             } = ev
-                && *at_trial == t
+                && !self.fired[i]
+                && ev.when().is_ok_and(|w| w.reached(now))
             {
+                self.fired[i] = true;
                 self.rig.change_segment(*segment, delta_mm * 1e-3)?;
                 self.writer
                     .event(t, &format!("segment {segment:?} {delta_mm:+} mm"), true);
@@ -185,9 +224,10 @@ impl<'a> RunState<'a> {
         Ok(())
     }
 
-    /// Put the disturbances of trial `t` into the cameras; the trial's encoder offset.
-    fn disturb(&mut self, t: usize) -> Result<Vector3<f64>, ExperimentError> {
-        let dist = Disturbances::at(&self.scn.events, t);
+    /// Put the disturbances at `now` into the cameras; the trial's encoder offset.
+    fn disturb(&mut self, now: Now) -> Result<Vector3<f64>, ExperimentError> {
+        let t = now.trial;
+        let dist = Disturbances::at(&self.scn.events, now);
         // The cameras change only when the disturbances do (most trials have none).
         if self.applied.as_ref() != Some(&dist) {
             dist.apply(&mut self.cams, self.nominal_sigma)

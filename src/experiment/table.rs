@@ -3,11 +3,11 @@
 use super::run::RunOutcome;
 
 /// The combined table of a scenario's runs (`sweep.csv`, and what `visuomotor run` prints): one
-/// row per run with the final moving averages (mm), failures, recovery trials of the geometry
-/// events and the oracle's fine-move-1 error.
+/// row per run with the final moving averages (mm), failures, recovery (learning steps, fine move 1) of the
+/// geometry events and the oracle's fine-move-1 error.
 pub fn results_table(outcomes: &[RunOutcome], fine_moves: usize) -> String {
     let mut table = String::from(
-        "run,seed,trials_done,ok,failed,coarse_mm,fine1_mm,final_fine_mm,recovery_trials,oracle_fine1_mm\n",
+        "run,seed,trials_done,ok,failed,coarse_mm,fine1_mm,final_fine_mm,recovery_steps,oracle_fine1_mm\n",
     );
     let mm = |x: Option<f64>| x.map(|v| format!("{v:.3}")).unwrap_or_default();
     for (label, s, o) in outcomes {
@@ -15,7 +15,7 @@ pub fn results_table(outcomes: &[RunOutcome], fine_moves: usize) -> String {
         let rec = s
             .events
             .iter()
-            .filter_map(|e| e.recovery_trials)
+            .filter_map(|e| e.recovery_steps)
             .map(|r| r.to_string())
             .collect::<Vec<_>>()
             .join(";");

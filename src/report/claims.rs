@@ -83,14 +83,15 @@ fn error_claim(
     )
 }
 
-/// Trials to re-adapt after the first event of each learner's run.
+/// Learning steps to re-adapt after the first event of each learner's run (the robust
+/// recovery of `summary.json`, fine move 1).
 fn readaptation_claim(ng_s: &RunSummary, som_s: &RunSummary) -> (String, String, String) {
     let rec = |s: &RunSummary| {
         s.events
             .first()
             .map(|e| {
-                e.recovery_trials
-                    .map(|r| format!("{r} trials"))
+                e.recovery_steps
+                    .map(|r| format!("{r} learning steps"))
                     .unwrap_or_else(|| "not within the run".into())
             })
             .unwrap_or_else(|| "no event".into())

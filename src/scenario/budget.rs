@@ -13,9 +13,10 @@ use crate::validate::ConfigError;
 /// that of a run with 10 units); rounded up.
 pub const BYTES_PER_UNIT: u64 = 800;
 
-/// Bytes per trial held for the whole run (the fine-move-1 moving average kept for the
-/// recovery figures; the trials themselves go to `trials.csv` as the run goes).
-pub const BYTES_PER_TRIAL: u64 = 16;
+/// Bytes per trial held for the whole run (the fine-move-1 moving average, the step clock and
+/// each learning step's errors, kept for the recovery figures and the oracle's clock; the
+/// trials themselves go to `trials.csv` as the run goes).
+pub const BYTES_PER_TRIAL: u64 = 64;
 
 /// Bytes per pixel of a camera: the rendered image, the lamp-off image and the detector's
 /// buffers (a few bytes each).
@@ -164,7 +165,7 @@ mod tests {
         );
         // Parallel runs multiply.
         let scn = Scenario {
-            trials: 500_000_000,
+            trials: 100_000_000,
             ..Scenario::default()
         };
         assert!(scn.check_memory(1, Some(10 << 30)).is_ok());

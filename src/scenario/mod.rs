@@ -9,7 +9,7 @@
 //! - [`RigKind`] (`kind.rs`): which arm.
 //! - [`LearnerSection`] (`learner.rs`): `[learner]`, the learner's configuration and
 //!   [`OnRejected`], what a trial does with a refused command.
-//! - [`Event`] (`event.rs`): timed events and their checks.
+//! - [`Event`] (`event.rs`): timed events on the trial or the learning-step clock ([`When`]).
 //! - [`Sweep`] (`sweep.rs`): several runs of one scenario, [`Scenario::expand`].
 //! - [`MemoryEstimate`] (`budget.rs`): what a run needs of the machine, checked on reading.
 //! - [`ScenarioError`] (`error.rs`): what is wrong, where.
@@ -26,7 +26,7 @@ mod sweep;
 
 pub use budget::{MemoryEstimate, gib, physical_memory};
 pub use error::{ScenarioError, ScenarioErrorKind};
-pub use event::Event;
+pub use event::{Clock, Event, Now, When};
 pub use kind::RigKind;
 pub use learner::{LearnerSection, OnRejected};
 pub use span::{key_location, line_col};

@@ -8,6 +8,7 @@ use crate::experiment::TrialRecord;
 use crate::experiment::output::Averages;
 use crate::learn::Learner;
 use crate::rig::Rig;
+use crate::scenario::Clock;
 use crate::scenario::Scenario;
 use rerun::TextLog;
 
@@ -60,7 +61,13 @@ impl TrialObserver for Viz {
     ) {
         let t = rec.trial;
         self.rec.set_time_sequence(TIMELINE, t as i64);
-        if let Some(texts) = self.schedule.get(&t).cloned() {
+        let due = [(Clock::Trial, t), (Clock::Step, rec.learning_step)];
+        let texts: Vec<String> = due
+            .iter()
+            .filter_map(|k| self.schedule.remove(k))
+            .flatten()
+            .collect();
+        {
             for text in texts {
                 self.put(
                     "log/events",

@@ -22,7 +22,7 @@ pub struct Viz {
     pub(super) fine_moves: usize,
     pub(super) snapshots: Vec<usize>,
     /// Texts of the scenario's timed disturbances, by trial.
-    pub(super) schedule: BTreeMap<usize, Vec<String>>,
+    pub(super) schedule: BTreeMap<(crate::scenario::Clock, usize), Vec<String>>,
     /// The camera poses and focal lengths last logged.
     pub(super) cameras: [Option<(Isometry3<f64>, f64, f64)>; 2],
     /// The arm's shape names last logged (labels and colours go out when they change).

@@ -1,112 +1,80 @@
-//! The texts of a scenario's timed disturbances, logged at the trials they start and end at.
+//! The texts of a scenario's timed disturbances, logged when they start and end, on the clock
+//! each event is timed on (trials or learning steps).
 
-use crate::scenario::Event;
+use crate::scenario::{Clock, Event};
 use std::collections::BTreeMap;
 
-/// The texts of a scenario's timed disturbances, by the trial they start or end at.
-pub(super) fn schedule(events: &[Event]) -> BTreeMap<usize, Vec<String>> {
-    let mut s: BTreeMap<usize, Vec<String>> = BTreeMap::new();
-    let mut put = |t: usize, text: String| s.entry(t).or_default().push(text);
+/// The texts of a scenario's timed disturbances, by the clock and the value at which they start
+/// or end.
+pub(super) fn schedule(events: &[Event]) -> BTreeMap<(Clock, usize), Vec<String>> {
+    let mut s: BTreeMap<(Clock, usize), Vec<String>> = BTreeMap::new();
     for ev in events {
+        // Segment changes are logged when the experiment applies them (on_event); an invalid
+        // event never reaches a run.
+        let Ok(when) = ev.when() else { continue };
+        let mut put = |at: usize, text: String| s.entry((when.clock, at)).or_default().push(text);
+        let to = when.to.unwrap_or(when.from);
+        let by = when.describe(to);
         match ev {
-            // Logged when the experiment applies it (on_event).
             Event::Segment { .. } => {}
-            Event::CameraDrift { .. } | Event::EncoderDrift { .. } => drift(ev, &mut put),
-            Event::Noise { .. } | Event::Reflex { .. } | Event::Dimming { .. } => {
-                window(ev, &mut put)
+            Event::CameraDrift {
+                camera,
+                rotation_deg,
+                translation_mm,
+                focal_scale,
+                ..
+            } => {
+                put(
+                    when.from,
+                    format!(
+                        "camera {camera} drift starts: to rotation {rotation_deg:?} deg, translation {translation_mm:?} mm, focal x{focal_scale} by {by}"
+                    ),
+                );
+                if to > when.from {
+                    put(to, format!("camera {camera} drift complete (it stays)"));
+                }
+            }
+            Event::EncoderDrift {
+                joint, offset_deg, ..
+            } => {
+                put(
+                    when.from,
+                    format!("encoder {joint} drift starts: to {offset_deg:+} deg by {by}"),
+                );
+                if to > when.from {
+                    put(to, format!("encoder {joint} drift complete (it stays)"));
+                }
+            }
+            Event::Noise { sigma, .. } => {
+                put(when.from, format!("sensor noise sigma {sigma} starts"));
+                if let Some(to) = when.to {
+                    put(to + 1, format!("sensor noise sigma {sigma} ends"));
+                }
+            }
+            Event::Reflex {
+                camera,
+                pixel,
+                intensity,
+                ..
+            } => {
+                put(
+                    when.from,
+                    format!("reflex on camera {camera} at {pixel:?} ({intensity}) starts"),
+                );
+                if let Some(to) = when.to {
+                    put(
+                        to + 1,
+                        format!("reflex on camera {camera} at {pixel:?} ends"),
+                    );
+                }
+            }
+            Event::Dimming { factor, .. } => {
+                put(when.from, format!("lamp dimming x{factor} starts"));
+                if let Some(to) = when.to {
+                    put(to + 1, format!("lamp dimming x{factor} ends"));
+                }
             }
         }
     }
     s
-}
-
-/// The start and the end of a drift (camera or encoder): it ramps up and stays.
-fn drift(ev: &Event, put: &mut impl FnMut(usize, String)) {
-    match ev {
-        Event::CameraDrift {
-            camera,
-            from_trial,
-            to_trial,
-            rotation_deg,
-            translation_mm,
-            focal_scale,
-        } => {
-            put(
-                *from_trial,
-                format!(
-                    "camera {camera} drift starts: to rotation {rotation_deg:?} deg, translation {translation_mm:?} mm, focal x{focal_scale} by trial {to_trial}"
-                ),
-            );
-            if to_trial > from_trial {
-                put(
-                    *to_trial,
-                    format!("camera {camera} drift complete (it stays)"),
-                );
-            }
-        }
-        Event::EncoderDrift {
-            joint,
-            from_trial,
-            to_trial,
-            offset_deg,
-        } => {
-            put(
-                *from_trial,
-                format!("encoder {joint} drift starts: to {offset_deg:+} deg by trial {to_trial}"),
-            );
-            if to_trial > from_trial {
-                put(
-                    *to_trial,
-                    format!("encoder {joint} drift complete (it stays)"),
-                );
-            }
-        }
-        _ => {}
-    }
-}
-
-/// The start and, if it has one, the end of a disturbance in force over a window of trials
-/// (noise, a reflex, dimming).
-fn window(ev: &Event, put: &mut impl FnMut(usize, String)) {
-    match ev {
-        Event::Noise {
-            from_trial,
-            to_trial,
-            sigma,
-        } => {
-            put(*from_trial, format!("sensor noise sigma {sigma} starts"));
-            if let Some(to) = to_trial {
-                put(to + 1, format!("sensor noise sigma {sigma} ends"));
-            }
-        }
-        Event::Reflex {
-            camera,
-            from_trial,
-            to_trial,
-            pixel,
-            intensity,
-        } => {
-            put(
-                *from_trial,
-                format!("reflex on camera {camera} at {pixel:?} ({intensity}) starts"),
-            );
-            if let Some(to) = to_trial {
-                put(
-                    to + 1,
-                    format!("reflex on camera {camera} at {pixel:?} ends"),
-                );
-            }
-        }
-        Event::Dimming {
-            from_trial,
-            to_trial,
-            factor,
-        } => {
-            put(*from_trial, format!("lamp dimming x{factor} starts"));
-            if let Some(to) = to_trial {
-                put(to + 1, format!("lamp dimming x{factor} ends"));
-            }
-        }
-        _ => {}
-    }
 }

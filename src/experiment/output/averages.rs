@@ -25,6 +25,10 @@ pub struct Averages {
     /// Moving average of fine move 1 after each trial (None before the first success).
     #[serde(skip)]
     pub fine1_history: Vec<Option<f64>>,
+    /// The errors of each learning step: (trial, fine move 1, last fine move), for the
+    /// recovery figures.
+    #[serde(skip)]
+    pub step_errors: Vec<(usize, f64, Option<f64>)>,
 }
 
 fn ema(avg: &mut Option<f64>, x: f64) {
@@ -44,11 +48,18 @@ impl Averages {
             learning_steps: 0,
             executed: BTreeMap::new(),
             fine1_history: Vec::new(),
+            step_errors: Vec::new(),
         }
     }
 
     pub fn push(&mut self, rec: &TrialRecord) {
         self.learning_steps += usize::from(rec.learned);
+        if rec.learned
+            && let Some(f1) = rec.fine_mm.first().copied().flatten()
+        {
+            let last = rec.fine_mm.last().copied().flatten();
+            self.step_errors.push((rec.trial, f1, last));
+        }
         if rec.executed != Executed::AsCommanded {
             *self
                 .executed

@@ -16,5 +16,8 @@ mod writer;
 
 pub use averages::{ALPHA, Averages};
 pub use record::{Executed, MovePose, Stage, TrialRecord};
-pub use summary::{EventRecovery, RunSummary, geometry_events, recovery};
+pub use summary::{
+    BASELINE_STEPS, EventRecovery, RECOVERY_FACTOR, RECOVERY_WINDOW, RunSummary, StepErrors,
+    recovery, robust_recovery,
+};
 pub use writer::{ResultsWriter, write_atomic};

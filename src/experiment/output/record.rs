@@ -52,6 +52,9 @@ impl Executed {
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialRecord {
     pub trial: usize,
+    /// Learning steps completed before this trial (from 0): the clock of the learners'
+    /// schedules and of step-timed events. A failed trial carries the same value as the next.
+    pub learning_step: usize,
     /// `ok` or the failure reason.
     pub status: String,
     /// Whether the coarse move and fine move 1 were executed as commanded (the first
@@ -85,6 +88,7 @@ impl TrialRecord {
     pub fn new(trial: usize, fine_moves: usize) -> Self {
         TrialRecord {
             trial,
+            learning_step: 0,
             status: "failed".into(),
             executed: Executed::AsCommanded,
             learned: false,

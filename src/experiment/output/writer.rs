@@ -70,7 +70,7 @@ impl ResultsWriter {
         write_atomic(&scenario_toml, scn.to_toml().as_bytes()).map_err(io_error(&scenario_toml))?;
         let csv_path = dir.join("trials.csv");
         let mut csv = File::create(&csv_path).map_err(io_error(&csv_path))?;
-        let mut header = String::from("trial,status,executed,coarse_mm");
+        let mut header = String::from("trial,learning_step,status,executed,coarse_mm");
         for n in 1..=scn.fine_moves {
             header += &format!(",fine{n}_mm");
         }
@@ -107,8 +107,9 @@ impl ResultsWriter {
     /// Append one trial's row (one write of a whole line, then flush).
     pub fn trial(&mut self, rec: &TrialRecord, _avg: &Averages) -> Result<(), ExperimentError> {
         let mut row = format!(
-            "{},{},{},{}",
+            "{},{},{},{},{}",
             rec.trial,
+            rec.learning_step,
             csv_field(&rec.status),
             rec.executed.as_str(),
             opt(rec.coarse_mm)
@@ -191,7 +192,7 @@ impl ResultsWriter {
             .events
             .iter()
             .filter(|e| e.2)
-            .map(|(t, what, _)| recovery(&avg.fine1_history, *t, what))
+            .map(|(t, what, _)| recovery(&avg.fine1_history, &avg.step_errors, *t, what))
             .collect();
         let s = RunSummary {
             scenario: self.scenario.clone(),
