@@ -9,7 +9,8 @@
 #    script, and prints a table of our time, theirs and the ratio (theirs / ours) per case.
 #
 # <target> is $CARGO_TARGET_DIR, else ./target. Criterion keeps its estimates in
-# <target>/criterion/<id>/new/estimates.json; "ours" is the median of that estimate.
+# <target>/criterion/<id with / as _>/new/estimates.json; "ours" is the median of that estimate.
+# SKIP_CARGO_BENCH=1 reuses the estimates of the last cargo bench run instead of running it.
 #
 # A peer is one section: a function `peer_<name>` that prints lines `<our bench id> <ns>` (the
 # peer's time for the same case), registered in PEERS with the criterion bench and filter that
@@ -41,7 +42,7 @@ setup_venv() {
 
 # Median of our criterion estimate for bench id $1, in ns.
 ours() {
-  local f="$TARGET/criterion/$1/new/estimates.json"
+  local f="$TARGET/criterion/${1//\//_}/new/estimates.json"
   "$VENV/bin/python" -c 'import json,sys; print(json.load(open(sys.argv[1]))["median"]["point_estimate"])' "$f"
 }
 
@@ -54,7 +55,9 @@ rows=()
 for entry in "${PEERS[@]}"; do
   read -r name bench filter <<<"$entry"
   echo "== $name: cargo bench --bench $bench -- '$filter'" >&2
-  cargo bench --bench "$bench" -- "$filter" >&2
+  if [ -z "${SKIP_CARGO_BENCH:-}" ]; then
+    cargo bench --bench "$bench" -- "$filter" >&2
+  fi
   echo "== $name: peer" >&2
   while read -r id theirs; do
     [ -n "$id" ] || continue
