@@ -39,8 +39,8 @@ use std::sync::atomic::AtomicBool;
 use visuomotor::experiment::{self, LearnerPolicy, RunControl, RunSummary, Stream};
 use visuomotor::learn::{
     self, JacobianUpdate, LearnError, LearnOutcome, Learner, LearnerConfig, LearnerState,
-    NeuralGasConfig, Recall, STATE_FORMAT_VERSION, Schedule, StepParams, TrialData, Unit,
-    UnitRecord,
+    NeuralGasConfig, Recall, STATE_FORMAT_OLDEST, STATE_FORMAT_VERSION, Schedule, StepParams,
+    TrialData, Unit, UnitRecord,
 };
 use visuomotor::scenario::{RigKind, Scenario};
 
@@ -94,7 +94,7 @@ impl NearestTable {
 
     /// The table saved by [`Learner::save_state`]: it continues bit-identically.
     pub fn from_state(state: &LearnerState) -> Result<Self, LearnError> {
-        if state.format_version != STATE_FORMAT_VERSION {
+        if !(STATE_FORMAT_OLDEST..=STATE_FORMAT_VERSION).contains(&state.format_version) {
             return Err(LearnError::FormatVersion {
                 found: state.format_version,
                 expected: STATE_FORMAT_VERSION,

@@ -8,6 +8,8 @@ mod clock;
 mod defaults;
 #[path = "experiment/generalisation.rs"]
 mod generalisation;
+#[path = "experiment/provenance.rs"]
+mod provenance;
 
 use common::{bin, root, run, scenario};
 use std::path::{Path, PathBuf};
@@ -480,7 +482,7 @@ fn a_policy_of_ones_own_runs_through_the_same_loop() {
         .lines()
         .filter(|l| l.contains(",coarse_output_invalid,"))
     {
-        assert!(row.ends_with(",this policy has no idea"), "{row}");
+        assert!(row.ends_with(",this policy has no idea,2"), "{row}");
     }
     // No learner, no learner state.
     assert!(!out.join("learner_state.json").exists());

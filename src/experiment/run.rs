@@ -307,6 +307,7 @@ impl<'a> RunState<'a> {
         for obs in observers.iter_mut() {
             obs.on_finish(&self.averages);
         }
+        self.writer.finish_provenance()?;
         self.writer.summary(
             &self.averages,
             self.rig.elapsed(),

@@ -54,7 +54,10 @@ pub enum LearnError {
         learner_units: usize,
     },
     /// A saved state has a format version this code does not read.
-    #[error("learner state has format_version {found}, this build reads version {expected}")]
+    #[error(
+        "learner state has schema_version {found}, this build reads versions {} to {expected}",
+        super::STATE_FORMAT_OLDEST
+    )]
     FormatVersion {
         /// Version found in the state.
         found: u32,

@@ -118,7 +118,7 @@ use nalgebra::{Vector3, Vector4};
 /// ## State and configuration
 ///
 /// [`Learner::save_state`] is required: it must return the whole state in the crate's
-/// versioned format, a [`LearnerState`] with `format_version`
+/// versioned format, a [`LearnerState`] with `schema_version`
 /// [`crate::learn::STATE_FORMAT_VERSION`], the seed, `steps()` and one
 /// [`crate::learn::UnitRecord`] (`w`, `θ`, `A`) per unit in unit order, every number finite,
 /// `units.len()` equal to `config.units()`. It must not fail, and it

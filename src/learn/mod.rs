@@ -92,7 +92,7 @@ pub use outcome::{JacobianUpdate, LearnOutcome};
 pub use recall::Recall;
 pub use schedule::{Schedule, StepParams};
 pub use som::ExtendedSom;
-pub use state::{LearnerState, STATE_FORMAT_VERSION, UnitRecord};
+pub use state::{LearnerState, STATE_FORMAT_OLDEST, STATE_FORMAT_VERSION, UnitRecord};
 pub use trial::TrialData;
 pub use unit::Unit;
 pub use weights::{lattice_weight, rank_weight};

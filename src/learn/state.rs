@@ -6,15 +6,21 @@ use super::{LearnError, exact};
 use nalgebra::{Matrix3x4, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
-/// The format version this build writes and reads ([`LearnerState::format_version`]).
-pub const STATE_FORMAT_VERSION: u32 = 1;
+/// The schema version this build writes ([`LearnerState::format_version`], written as
+/// `schema_version`). 2: the key renamed from `format_version` (version 1, which this build also
+/// reads); the content is the same.
+pub const STATE_FORMAT_VERSION: u32 = 2;
+
+/// The oldest schema version this build reads.
+pub const STATE_FORMAT_OLDEST: u32 = 1;
 
 /// The whole state of a learner, for reuse of a trained network and bit-identical resumption.
 ///
-/// Format version 1 (JSON via [`LearnerState::to_json`], or embedded in any serde format):
+/// Schema version 2 (JSON via [`LearnerState::to_json`], or embedded in any serde format;
+/// version 1 wrote the first key as `format_version`):
 ///
 /// ```json
-/// { "format_version": 1,
+/// { "schema_version": 2,
 ///   "config": { "algorithm": "neural_gas", "units": 300, ... },
 ///   "seed": 7,            // the seed the units were first drawn with (provenance only)
 ///   "steps": 4000,        // t, learning steps performed: the schedules continue from here
@@ -29,7 +35,9 @@ pub const STATE_FORMAT_VERSION: u32 = 1;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LearnerState {
-    /// Must equal [`STATE_FORMAT_VERSION`] on load.
+    /// [`STATE_FORMAT_OLDEST`] to [`STATE_FORMAT_VERSION`] on load. Written as
+    /// `schema_version`; `format_version` (version 1) is read too.
+    #[serde(rename = "schema_version", alias = "format_version")]
     pub format_version: u32,
     /// Algorithm and parameters.
     pub config: LearnerConfig,
@@ -84,6 +92,7 @@ impl From<&UnitRecord> for Unit {
 
 #[derive(Deserialize)]
 struct VersionProbe {
+    #[serde(rename = "schema_version", alias = "format_version")]
     format_version: u32,
 }
 
@@ -144,7 +153,7 @@ impl LearnerState {
 }
 
 fn check_version(found: u32) -> Result<(), LearnError> {
-    if found != STATE_FORMAT_VERSION {
+    if !(STATE_FORMAT_OLDEST..=STATE_FORMAT_VERSION).contains(&found) {
         return Err(LearnError::FormatVersion {
             found,
             expected: STATE_FORMAT_VERSION,

@@ -20,6 +20,13 @@ pub enum ReportError {
         #[source]
         source: std::io::Error,
     },
+    /// A results file of a schema version this build does not read.
+    #[error("{}: schema_version {found}, this build reads versions {supported}", path.display())]
+    Schema {
+        path: PathBuf,
+        found: String,
+        supported: String,
+    },
     /// The file's header has no `trial`, `status` or `coarse_mm` column.
     #[error("{}: not a trials.csv (header {header:?})", path.display())]
     NotTrials { path: PathBuf, header: Vec<String> },

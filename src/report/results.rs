@@ -15,6 +15,21 @@ fn read(path: &Path) -> Result<String, ReportError> {
 pub fn read_summary(dir: &Path) -> Result<RunSummary, ReportError> {
     let p = dir.join("summary.json");
     let text = read(&p)?;
+    // The version first, so that a summary of another version is reported as such.
+    let probe: serde_json::Value =
+        serde_json::from_str(&text).map_err(|source| ReportError::Summary {
+            path: p.clone(),
+            source,
+        })?;
+    let version = probe.get("schema_version").map_or(Some(1), |v| v.as_u64());
+    let known = 1..=u64::from(crate::experiment::output::SUMMARY_SCHEMA_VERSION);
+    if !version.is_some_and(|v| known.contains(&v)) {
+        return Err(ReportError::Schema {
+            path: p,
+            found: probe["schema_version"].to_string(),
+            supported: format!("1 to {}", known.end()),
+        });
+    }
     serde_json::from_str(&text).map_err(|source| ReportError::Summary { path: p, source })
 }
 

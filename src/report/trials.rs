@@ -75,6 +75,8 @@ impl Trials {
             });
         };
         let ce = col("executed");
+        let cv = col("schema_version");
+        let supported = crate::experiment::output::TRIALS_SCHEMA_VERSION;
         let fine_cols: Vec<usize> = (1..).map_while(|n| col(&format!("fine{n}_mm"))).collect();
         let num = |s: &str| {
             if s.is_empty() {
@@ -89,6 +91,16 @@ impl Trials {
                 continue;
             }
             let f = split_csv(l);
+            // Files before the column are version 1.
+            if let Some(v) = cv.and_then(|c| f.get(c))
+                && !v.parse::<u32>().is_ok_and(|v| (1..=supported).contains(&v))
+            {
+                return Err(ReportError::Schema {
+                    path: path.to_path_buf(),
+                    found: format!("{v:?} (line {})", i + 2),
+                    supported: format!("1 to {supported}"),
+                });
+            }
             let trial =
                 f.get(ct)
                     .and_then(|s| s.parse().ok())

@@ -1,20 +1,26 @@
 //! Results written as the run goes: `trials.csv` (one complete row per trial, flushed at once),
 //! `summary.json` (rewritten atomically every 100 trials and at the end), `scenario.toml` (the
-//! scenario as run, defaults filled in), `learner_state.json` (at the end) and the network
+//! scenario as run, defaults filled in), `provenance.json` (what made the run), `learner_state.json` (at the end) and the network
 //! snapshots for Fig. 6 (`network/t<trial>.csv`). An interrupted run leaves valid files for the
 //! trials done.
 //!
 //! - `record.rs`: one trial's outcome ([`TrialRecord`], [`MovePose`], [`Stage`]);
 //! - `averages.rs`: the moving averages of the errors and the failure counts ([`Averages`]);
 //! - `summary.rs`: `summary.json` ([`RunSummary`]) and the recovery after geometry events;
+//! - `provenance.rs`: `provenance.json` ([`Provenance`]: build, command, host, times) and the
+//!   schema versions of the files;
 //! - `writer.rs`: the files of one run ([`ResultsWriter`], [`write_atomic`]).
 
 mod averages;
+mod provenance;
 mod record;
 mod summary;
 mod writer;
 
 pub use averages::{ALPHA, Averages};
+pub use provenance::{
+    PROVENANCE_SCHEMA_VERSION, Provenance, SUMMARY_SCHEMA_VERSION, TRIALS_SCHEMA_VERSION, utc_now,
+};
 pub use record::{Executed, MovePose, Stage, TrialRecord};
 pub use summary::{
     BASELINE_STEPS, EventRecovery, RECOVERY_FACTOR, RECOVERY_WINDOW, RunSummary, StepErrors,

@@ -4,6 +4,10 @@
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+fn version_one() -> u32 {
+    1
+}
+
 /// Learning steps before a geometry event over which its baseline error is averaged.
 pub const BASELINE_STEPS: usize = 200;
 
@@ -43,6 +47,9 @@ pub struct EventRecovery {
 /// `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
+    /// [`super::SUMMARY_SCHEMA_VERSION`]; 1 for files written before the field existed.
+    #[serde(default = "version_one")]
+    pub schema_version: u32,
     pub scenario: String,
     pub seed: u64,
     pub rig: String,

@@ -1,6 +1,7 @@
 //! The files of one run, written as it goes.
 
 use super::averages::Averages;
+use super::provenance::{Provenance, SUMMARY_SCHEMA_VERSION, TRIALS_SCHEMA_VERSION};
 use super::record::TrialRecord;
 use super::summary::{RunSummary, recovery};
 use crate::experiment::error::ExperimentError;
@@ -23,6 +24,7 @@ pub struct ResultsWriter {
     events: Vec<(usize, String, bool)>,
     trials_done: usize,
     pub interrupted: bool,
+    provenance: Provenance,
 }
 
 /// The error of an io operation on `path`.
@@ -47,6 +49,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
+/// Write `value` as pretty JSON to `path`, atomically.
+fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), ExperimentError> {
+    let json = serde_json::to_string_pretty(value).map_err(|source| ExperimentError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    write_atomic(path, json.as_bytes()).map_err(io_error(path))
+}
+
 fn opt(x: Option<f64>) -> String {
     x.map(|v| format!("{v:.4}")).unwrap_or_default()
 }
@@ -66,6 +77,9 @@ impl ResultsWriter {
             path: dir.to_path_buf(),
             source,
         })?;
+        let provenance = Provenance::start();
+        let prov_path = dir.join("provenance.json");
+        write_json(&prov_path, &provenance)?;
         let scenario_toml = dir.join("scenario.toml");
         write_atomic(&scenario_toml, scn.to_toml().as_bytes()).map_err(io_error(&scenario_toml))?;
         let csv_path = dir.join("trials.csv");
@@ -74,8 +88,8 @@ impl ResultsWriter {
         for n in 1..=scn.fine_moves {
             header += &format!(",fine{n}_mm");
         }
-        header +=
-            ",target_x_m,target_y_m,target_z_m,u1,u2,u3,u4,dv_px,jacobian_skipped,note,detail\n";
+        header += ",target_x_m,target_y_m,target_z_m,u1,u2,u3,u4,dv_px,jacobian_skipped,note,detail,\
+             schema_version\n";
         csv.write_all(header.as_bytes())
             .and_then(|()| csv.flush())
             .map_err(io_error(&csv_path))?;
@@ -91,6 +105,7 @@ impl ResultsWriter {
             events: Vec::new(),
             trials_done: 0,
             interrupted: false,
+            provenance,
         })
     }
 
@@ -126,7 +141,7 @@ impl ResultsWriter {
             None => row += ",,,,",
         }
         row += &format!(
-            ",{},{},{},{}\n",
+            ",{},{},{},{},{TRIALS_SCHEMA_VERSION}\n",
             opt(rec.dv_px),
             rec.jacobian_skipped as u8,
             csv_field(rec.note.as_deref().unwrap_or("")),
@@ -176,6 +191,12 @@ impl ResultsWriter {
         write_atomic(&file, &json).map_err(io_error(&file))
     }
 
+    /// The run ended (finished or interrupted): its end time into `provenance.json`.
+    pub fn finish_provenance(&mut self) -> Result<(), ExperimentError> {
+        self.provenance.finished_utc = Some(super::utc_now());
+        write_json(&self.dir.join("provenance.json"), &self.provenance)
+    }
+
     /// Rewrite `summary.json` atomically from the averages so far.
     pub fn summary(
         &mut self,
@@ -195,6 +216,7 @@ impl ResultsWriter {
             .map(|(t, what, _)| recovery(&avg.fine1_history, &avg.step_errors, *t, what))
             .collect();
         let s = RunSummary {
+            schema_version: SUMMARY_SCHEMA_VERSION,
             scenario: self.scenario.clone(),
             seed: self.seed,
             rig: self.rig.clone(),

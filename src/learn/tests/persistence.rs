@@ -28,7 +28,7 @@ fn learn_save_load_resume_is_bit_identical() {
         let mut rng = ChaCha8Rng::seed_from_u64(12);
         train(first.as_mut(), &world, &mut rng, 200);
         let json = first.save_state().to_json();
-        assert!(json.starts_with(r#"{"format_version":1,"#));
+        assert!(json.starts_with(r#"{"schema_version":2,"#));
         drop(first);
         let mut resumed = from_state(LearnerState::from_json(&json).unwrap()).unwrap();
         assert_eq!(resumed.steps(), 200);
@@ -45,14 +45,23 @@ fn learn_load_rejects_bad_states() {
     let state = build(&LearnerConfig::default(), 0).unwrap().save_state();
     let json = state
         .to_json()
-        .replacen(r#""format_version":1"#, r#""format_version":2"#, 1);
+        .replacen(r#""schema_version":2"#, r#""schema_version":999"#, 1);
     assert!(matches!(
         LearnerState::from_json(&json),
         Err(LearnError::FormatVersion {
-            found: 2,
-            expected: 1
+            found: 999,
+            expected: 2
         })
     ));
+    // Version 1 (the key was `format_version`) is still read.
+    let v1 = state
+        .to_json()
+        .replacen(r#""schema_version":2"#, r#""format_version":1"#, 1);
+    assert_eq!(
+        LearnerState::from_json(&v1).unwrap().units,
+        state.units,
+        "a version-1 file"
+    );
     assert!(matches!(
         LearnerState::from_json("{"),
         Err(LearnError::Json(_))
