@@ -10,6 +10,8 @@ mod defaults;
 mod generalisation;
 #[path = "experiment/provenance.rs"]
 mod provenance;
+#[path = "experiment/start_from.rs"]
+mod start_from;
 
 use common::{bin, root, run, scenario};
 use std::path::{Path, PathBuf};

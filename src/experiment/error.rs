@@ -74,6 +74,9 @@ pub enum ExperimentError {
     /// The learner could not be built from the scenario.
     #[error(transparent)]
     Learner(#[from] LearnError),
+    /// `[learner] from` names a network that cannot start this run.
+    #[error(transparent)]
+    StartFrom(#[from] super::start_from::StartFrom),
 }
 
 /// The cameras refused a disturbance (a value outside what they accept): the cameras' message.

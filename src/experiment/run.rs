@@ -64,7 +64,10 @@ fn run_learner(
     let scn = &scn.resolved();
     scn.check_memory(1, crate::scenario::physical_memory())
         .map_err(ExperimentError::TooLarge)?;
-    let net = learn::build(&scn.learner.config, stream_seed(scn.seed, Stream::Learner))?;
+    let net = match &scn.learner.from {
+        None => learn::build(&scn.learner.config, stream_seed(scn.seed, Stream::Learner))?,
+        Some(path) => super::start_from::start_from(path, &scn.learner)?,
+    };
     let mut policy = LearnerPolicy::new(net);
     run_clocked(scn, out, &mut policy, control, None)
 }

@@ -36,20 +36,29 @@ impl OnRejected {
     }
 }
 
-/// `[learner]`: `algorithm` and its parameters (see [`LearnerConfig`]), and `on_rejected`.
+/// `[learner]`: `algorithm` and its parameters (see [`LearnerConfig`]), `on_rejected`, and
+/// where the network starts (`from`, `restart_schedules`).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LearnerSection {
-    /// The learner's configuration (all keys but `on_rejected`).
+    /// The learner's configuration (all keys but the three below).
     pub config: LearnerConfig,
     /// What a trial does with a refused command.
     pub on_rejected: OnRejected,
+    /// Start from a saved network (`learner_state.json` of an earlier run) instead of random
+    /// units: its algorithm and size must be the scenario's; the scenario's other learner
+    /// parameters (schedules, widths) govern the training from there. A relative path is
+    /// relative to the scenario file's folder (made absolute on reading).
+    pub from: Option<std::path::PathBuf>,
+    /// With `from`: start the schedules p(t) again at t = 0 instead of going on from the saved
+    /// network's step count. Default false.
+    pub restart_schedules: bool,
 }
 
 impl From<LearnerConfig> for LearnerSection {
     fn from(config: LearnerConfig) -> Self {
         LearnerSection {
             config,
-            on_rejected: OnRejected::default(),
+            ..LearnerSection::default()
         }
     }
 }
@@ -62,10 +71,16 @@ impl Serialize for LearnerSection {
             #[serde(flatten)]
             config: &'a LearnerConfig,
             on_rejected: OnRejected,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            from: &'a Option<std::path::PathBuf>,
+            #[serde(skip_serializing_if = "std::ops::Not::not")]
+            restart_schedules: bool,
         }
         Flat {
             config: &self.config,
             on_rejected: self.on_rejected,
+            from: &self.from,
+            restart_schedules: self.restart_schedules,
         }
         .serialize(s)
     }
@@ -80,12 +95,32 @@ impl<'de> Deserialize<'de> for LearnerSection {
                 D::Error::custom(format!("on_rejected: {}", e.message().trim()))
             })?,
         };
+        let from = match table.remove("from") {
+            None => None,
+            Some(toml::Value::String(p)) => Some(std::path::PathBuf::from(p)),
+            Some(v) => {
+                return Err(D::Error::custom(format!(
+                    "from: expected the path of a learner_state.json, got {v}"
+                )));
+            }
+        };
+        let restart_schedules = match table.remove("restart_schedules") {
+            None => false,
+            Some(toml::Value::Boolean(b)) => b,
+            Some(v) => {
+                return Err(D::Error::custom(format!(
+                    "restart_schedules: expected true or false, got {v}"
+                )));
+            }
+        };
         let config = toml::Value::Table(table)
             .try_into()
             .map_err(|e: toml::de::Error| D::Error::custom(e.message().trim()))?;
         Ok(LearnerSection {
             config,
             on_rejected,
+            from,
+            restart_schedules,
         })
     }
 }

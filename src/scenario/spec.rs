@@ -113,6 +113,13 @@ impl Scenario {
         s.validate()
             .and_then(|()| s.check_memory(1, super::budget::physical_memory()))
             .map_err(|e| ScenarioError::at_key(path, text, e))?;
+        // `[learner] from` is relative to the scenario's folder.
+        if let Some(from) = &s.learner.from
+            && from.is_relative()
+        {
+            let dir = path.parent().unwrap_or(Path::new(""));
+            s.learner.from = Some(dir.join(from));
+        }
         if s.sweep.as_ref().is_some_and(|sw| sw.is_empty()) {
             s.sweep = None;
         }
