@@ -30,7 +30,7 @@
 //! | `observe.rs` | [`observe`]: what the cameras see where the arm is; [`lamp_at`] |
 //! | `rest.rs` | [`go_to_rest`] |
 //! | `stream.rs` | [`Stream`], [`stream_seed`]: the run's independent random streams |
-//! | `table.rs` | [`results_table`]: `sweep.csv` |
+//! | `table.rs` | [`results_table`], [`sweep_table`]: `sweep.csv` |
 //! | `error.rs` | [`ExperimentError`], [`PolicyError`], [`ObserveError`], [`DisturbanceError`] |
 //! | `output/` | [`output`]: the results files, the records, the moving averages, the summary |
 
@@ -60,4 +60,4 @@ pub use rest::go_to_rest;
 pub use rig_factory::{build_rig, build_rig_with_model};
 pub use run::{RunControl, RunOutcome, run, run_with, run_with_oracle};
 pub use stream::{Stream, stream_seed};
-pub use table::results_table;
+pub use table::{SweepRow, results_table, sweep_table};

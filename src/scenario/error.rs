@@ -29,6 +29,16 @@ pub enum ScenarioErrorKind {
     /// The sweep's key does not name a scenario key.
     #[error("sweep.key `{key}`: {reason}")]
     SweepKey { key: String, reason: String },
+    /// A key of `[sweep.grid]` does not name a scenario key.
+    #[error("sweep.grid key `{key}`: {reason}")]
+    SweepGridKey { key: String, reason: String },
+    /// Two points of the sweep would share one label (one sub-folder).
+    #[error("sweep points {first} and {second} would both be labelled `{label}`")]
+    SweepLabel {
+        label: String,
+        first: usize,
+        second: usize,
+    },
     /// One value of the sweep makes an invalid scenario.
     #[error("sweep value {value}: {error}")]
     SweepValue {

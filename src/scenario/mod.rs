@@ -10,7 +10,10 @@
 //! - [`LearnerSection`] (`learner.rs`): `[learner]`, the learner's configuration and
 //!   [`OnRejected`], what a trial does with a refused command.
 //! - [`Event`] (`event.rs`): timed events and their checks.
-//! - [`Sweep`] (`sweep.rs`): several runs of one scenario, [`Scenario::expand`].
+//! - [`Sweep`], [`Grid`] (`sweep.rs`): several runs of one scenario (one key, a grid of keys,
+//!   seeds).
+//! - [`SweepPlan`] (`plan.rs`): the points of a sweep, their order and labels,
+//!   [`Scenario::expand`], `sweep-plan.json`.
 //! - [`MemoryEstimate`] (`budget.rs`): what a run needs of the machine, checked on reading.
 //! - [`ScenarioError`] (`error.rs`): what is wrong, where.
 //! - [`key_location`] (`span.rs`): where a dotted key is written in the file.
@@ -20,6 +23,7 @@ mod error;
 mod event;
 mod kind;
 mod learner;
+mod plan;
 mod span;
 mod spec;
 mod sweep;
@@ -29,6 +33,7 @@ pub use error::{ScenarioError, ScenarioErrorKind};
 pub use event::Event;
 pub use kind::RigKind;
 pub use learner::{LearnerSection, OnRejected};
+pub use plan::{PlanError, SweepPlan, SweepPoint, value_text};
 pub use span::{key_location, line_col};
 pub use spec::Scenario;
-pub use sweep::Sweep;
+pub use sweep::{Grid, Sweep};

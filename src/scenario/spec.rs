@@ -116,6 +116,9 @@ impl Scenario {
         if s.sweep.as_ref().is_some_and(|sw| sw.is_empty()) {
             s.sweep = None;
         }
+        if let Some(sw) = s.sweep.as_mut() {
+            sw.grid.order_as_in(text);
+        }
         Ok(s)
     }
 

@@ -1,31 +1,133 @@
-//! Sweeps: several runs of one scenario with one key changed, or several seeds.
+//! Sweeps: several runs of one scenario: one key over its values (`key`, `values`), or a grid
+//! of several keys (`[sweep.grid]`, their cartesian product), each times the `seeds`. The
+//! points, their order, labels and the plan file are in `plan.rs`.
 
-use super::error::{ScenarioError, ScenarioErrorKind};
-use super::spec::Scenario;
-use serde::{Deserialize, Serialize};
-use std::path::Path;
+use serde::de::{MapAccess, Visitor};
+use serde::ser::SerializeMap;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-/// A sweep: `key` (dotted path of a scenario key, e.g. `learner.units`) takes each of `values`,
-/// and/or the run is repeated for each of `seeds`. Runs go in parallel into sub-folders.
+/// A sweep: `key` (dotted path of a scenario key, e.g. `learner.units`) takes each of `values`;
+/// or every combination of the `grid`'s keys and values; and/or the run is repeated for each of
+/// `seeds`. Runs go in parallel into sub-folders (see [`super::SweepPlan`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct Sweep {
     pub key: Option<String>,
     pub values: Vec<toml::Value>,
     pub seeds: Vec<u64>,
+    /// `[sweep.grid]`: dotted keys (quoted in TOML: `"learner.units" = [50, 100]`), each with
+    /// its values, in the order the file writes them (see [`Grid`]).
+    #[serde(skip_serializing_if = "Grid::is_empty")]
+    pub grid: Grid,
+}
+
+/// The keys of a grid sweep and their values, in the order the scenario file writes them. (The
+/// TOML reader gives a table's keys sorted; [`super::Scenario::from_str_at`] puts them back in
+/// the file's order with [`Grid::order_as_in`]. A grid built in code keeps its own order.)
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Grid(pub Vec<(String, Vec<toml::Value>)>);
+
+impl Grid {
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// Put the keys in the order in which `text` (the scenario file) writes them under
+    /// `[sweep.grid]`.
+    pub fn order_as_in(&mut self, text: &str) {
+        use std::collections::BTreeMap;
+        #[derive(Deserialize, Default)]
+        #[serde(default)]
+        struct File {
+            sweep: Option<SweepKeys>,
+        }
+        #[derive(Deserialize, Default)]
+        #[serde(default)]
+        struct SweepKeys {
+            grid: BTreeMap<toml::Spanned<String>, serde::de::IgnoredAny>,
+        }
+        let Ok(file) = toml::from_str::<File>(text) else {
+            return;
+        };
+        let Some(sw) = file.sweep else { return };
+        let at = |key: &str| {
+            sw.grid
+                .keys()
+                .find(|k| k.get_ref() == key)
+                .map_or(usize::MAX, |k| k.span().start)
+        };
+        self.0.sort_by_key(|(k, _)| at(k));
+    }
+}
+
+impl Serialize for Grid {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            map.serialize_entry(k, v)?;
+        }
+        map.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for Grid {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Grid;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a table of dotted keys, each with an array of values")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut m: A) -> Result<Grid, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, v)) = m.next_entry::<String, Vec<toml::Value>>()? {
+                    out.push((k, v));
+                }
+                Ok(Grid(out))
+            }
+        }
+        d.deserialize_map(V)
+    }
 }
 
 impl Sweep {
     /// Nothing to vary: an empty `[sweep]` table, which is a single run.
     pub fn is_empty(&self) -> bool {
-        self.key.is_none() && self.values.is_empty() && self.seeds.is_empty()
+        self.key.is_none()
+            && self.values.is_empty()
+            && self.seeds.is_empty()
+            && self.grid.is_empty()
     }
 
-    /// A sweep needs `key` with `values`, or `seeds`, or both (or nothing at all: an empty
-    /// `[sweep]` is a single run).
+    /// A sweep needs `key` with `values`, or a `grid`, or `seeds`, or a key or grid and seeds
+    /// (or nothing at all: an empty `[sweep]` is a single run). `key` and `grid` exclude each
+    /// other; every grid key has at least one value; the seed is swept with `seeds`.
     pub fn validate(&self) -> Result<(), crate::validate::ConfigError> {
         use crate::validate::ConfigError;
         if self.is_empty() {
+            return Ok(());
+        }
+        if !self.grid.is_empty() {
+            if self.key.is_some() || !self.values.is_empty() {
+                return Err(ConfigError::new(
+                    "grid",
+                    "a sweep has either `key` and `values` or a `[sweep.grid]`, not both",
+                ));
+            }
+            for (k, v) in &self.grid.0 {
+                if v.is_empty() {
+                    return Err(ConfigError::new(
+                        format!("grid.\"{k}\""),
+                        "needs at least one value",
+                    ));
+                }
+                if k == "seed" {
+                    return Err(ConfigError::new(
+                        "grid.\"seed\"",
+                        "the seed is swept with `seeds = [...]`",
+                    ));
+                }
+            }
             return Ok(());
         }
         if self.key.is_some() == self.values.is_empty() {
@@ -37,112 +139,17 @@ impl Sweep {
         if self.key.is_none() && self.seeds.is_empty() {
             return Err(ConfigError::new(
                 "",
-                "a sweep needs `key` and `values`, or `seeds`",
+                "a sweep needs `key` and `values`, a `[sweep.grid]`, or `seeds`",
             ));
         }
         Ok(())
     }
-}
 
-fn value_label(v: &toml::Value) -> String {
-    match v {
-        toml::Value::String(s) => s.clone(),
-        other => other.to_string(),
-    }
-}
-
-/// Put `value` at the dotted `key` of a scenario tree; the key must exist already (every
-/// default is filled in).
-fn set_dotted(tree: &mut toml::Value, key: &str, value: toml::Value) -> Result<(), String> {
-    let mut node = tree;
-    let parts: Vec<&str> = key.split('.').collect();
-    for (i, p) in parts.iter().enumerate() {
-        let table = node
-            .as_table_mut()
-            .ok_or_else(|| format!("`{p}` is not inside a table"))?;
-        if i + 1 == parts.len() {
-            if !table.contains_key(*p) {
-                return Err(format!(
-                    "no key `{p}` here (known: {})",
-                    table.keys().cloned().collect::<Vec<_>>().join(", ")
-                ));
-            }
-            table.insert(p.to_string(), value);
-            return Ok(());
+    /// The swept keys (dotted) and, for each, its values: the grid's, or the one `key`'s.
+    pub fn axes(&self) -> Vec<(String, Vec<toml::Value>)> {
+        match &self.key {
+            Some(k) if self.grid.is_empty() => vec![(k.clone(), self.values.clone())],
+            _ => self.grid.0.clone(),
         }
-        node = table.get_mut(*p).ok_or_else(|| format!("no table `{p}`"))?;
     }
-    Ok(())
-}
-
-impl Scenario {
-    /// The runs of this scenario: itself, or one per sweep value and seed, each with a label
-    /// (its sub-folder name).
-    pub fn expand(&self, path: &Path) -> Result<Vec<(String, Scenario)>, ScenarioError> {
-        let Some(sw) = self.sweep.as_ref().filter(|sw| !sw.is_empty()) else {
-            return Ok(vec![(String::new(), self.clone())]);
-        };
-        let err = |kind| ScenarioError::nowhere(path, kind);
-        let mut base = self.clone();
-        base.sweep = None;
-        let base_value = toml::Value::try_from(&base)
-            .map_err(|e| err(ScenarioErrorKind::Expand(e.to_string())))?;
-        let values: Vec<Option<&toml::Value>> = if sw.values.is_empty() {
-            vec![None]
-        } else {
-            sw.values.iter().map(Some).collect()
-        };
-        let seeds: Vec<Option<u64>> = if sw.seeds.is_empty() {
-            vec![None]
-        } else {
-            sw.seeds.iter().copied().map(Some).collect()
-        };
-        let mut runs = Vec::new();
-        for v in &values {
-            for s in &seeds {
-                let run = sweep_point(&base_value, sw.key.as_deref(), *v, *s).map_err(err)?;
-                runs.push(run);
-            }
-        }
-        Ok(runs)
-    }
-}
-
-/// One run of a sweep: the base tree with `key = v` and the seed, checked, with its label.
-fn sweep_point(
-    base: &toml::Value,
-    key: Option<&str>,
-    v: Option<&toml::Value>,
-    seed: Option<u64>,
-) -> Result<(String, Scenario), ScenarioErrorKind> {
-    let mut tree = base.clone();
-    let mut label = Vec::new();
-    if let (Some(key), Some(v)) = (key, v) {
-        set_dotted(&mut tree, key, v.clone()).map_err(|reason| ScenarioErrorKind::SweepKey {
-            key: key.to_string(),
-            reason,
-        })?;
-        label.push(format!(
-            "{}={}",
-            key.rsplit('.').next().unwrap_or(key),
-            value_label(v)
-        ));
-    }
-    if let Some(seed) = seed {
-        tree.as_table_mut()
-            .expect("table")
-            .insert("seed".into(), toml::Value::Integer(seed as i64));
-        label.push(format!("seed={seed}"));
-    }
-    let value = v.map(value_label).unwrap_or_default();
-    let wrap = |error| ScenarioErrorKind::SweepValue {
-        value: value.clone(),
-        error: Box::new(error),
-    };
-    let run: Scenario = tree
-        .try_into()
-        .map_err(|e: toml::de::Error| wrap(ScenarioErrorKind::Syntax(e.message().to_string())))?;
-    run.validate()
-        .map_err(|e| wrap(ScenarioErrorKind::Invalid(e)))?;
-    Ok((label.join("_"), run))
 }

@@ -7,6 +7,7 @@
 //! Each subcommand is a `clap::Args` struct and a `run` function in its own module.
 
 mod check;
+mod collect;
 mod conformance;
 mod dry_run;
 mod emulate_controller;
@@ -17,6 +18,7 @@ mod pose;
 mod progress;
 mod recording;
 mod run;
+mod slurm;
 mod snapshot;
 
 use anyhow::Result;
@@ -39,6 +41,9 @@ struct Cli {
 enum Command {
     /// Run a scenario (the split-brain experiment) and write results as it goes.
     Run(run::RunArgs),
+    /// Merge the points of a sweep (OUT/sweep-plan.json, each point's folder) into
+    /// OUT/sweep.csv, and name every missing or failed point (exit 2 if any).
+    Collect(collect::CollectArgs),
     /// Run the figure scenarios and write the paper's figures (PNG, SVG) and report.md.
     Figures(figures::FiguresArgs),
     /// Validate a scenario file and print it with every default filled in.
@@ -76,6 +81,7 @@ fn main() -> ExitCode {
 fn dispatch(command: Command) -> Result<()> {
     match command {
         Command::Run(args) => run::run(args),
+        Command::Collect(args) => collect::run(args),
         Command::Figures(args) => figures::run(args),
         Command::Check(args) => check::run(args),
         Command::Pose(args) => pose::run(args),

@@ -1,7 +1,10 @@
 //! `visuomotor run`: run a scenario (one run, or the points of a sweep in parallel), each with
 //! its progress display, its Rerun recording if asked for, and its oracle pass if the scenario
-//! asks for one; then print (and for a sweep write) the table of results.
+//! asks for one; then print (and for a sweep write) the table of results. `--point K` runs one
+//! point of a sweep (what a Slurm array task does), `--slurm` submits the sweep to Slurm
+//! (`slurm.rs`); `collect.rs` builds a sweep's `sweep.csv` from its points' folders.
 
+use crate::collect::{self, PointStatus};
 use crate::interrupt::{self, STOP};
 use crate::progress::{Display, TrialProgress};
 use anyhow::{Context, Result, bail};
@@ -9,7 +12,7 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use visuomotor::experiment::{self, RunControl, RunOutcome};
-use visuomotor::scenario::{self, Scenario, ScenarioError};
+use visuomotor::scenario::{self, Scenario, ScenarioError, SweepPlan};
 use visuomotor::viz::{RerunTarget, VizConfig};
 
 #[derive(clap::Args)]
@@ -29,9 +32,16 @@ pub struct RunArgs {
     #[arg(long)]
     quiet: bool,
     /// For rig = "hardware": connect, check the rest pose and every planned set-target pose
-    /// against the safety zones and the controller's limits, and move nothing.
+    /// against the safety zones and the controller's limits, and move nothing. With --slurm:
+    /// write the job scripts (OUT/slurm/) and submit nothing.
     #[arg(long)]
     dry_run: bool,
+    /// Run only point K of the sweep (0-based, the order of OUT/sweep-plan.json) into its
+    /// sub-folder of OUT, as a Slurm array task does (docs/cluster.md).
+    #[arg(long, value_name = "K", conflicts_with = "slurm")]
+    point: Option<usize>,
+    #[command(flatten)]
+    slurm: crate::slurm::SlurmArgs,
     /// Log the run to Rerun (docs/rerun.md): `spawn` (start a viewer), `connect[=ADDR]` (a
     /// viewer already running, default 127.0.0.1:9876) or `save[=PATH]` (an .rrd file,
     /// default OUT/rerun.rrd).
@@ -56,18 +66,33 @@ struct Shared<'a> {
 
 pub fn run(args: RunArgs) -> Result<()> {
     let scn = load_scenario(&args.scenario, args.seed, args.trials)?;
-    if args.dry_run {
-        return crate::dry_run::run(&scn, &args.scenario);
-    }
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&scn.name));
+    if args.slurm.slurm {
+        return submit_slurm(&args, &scn, &out);
+    }
+    if args.dry_run {
+        return crate::dry_run::run(&scn, &args.scenario);
+    }
     let display = Display::new(args.quiet);
     interrupt::install(&display);
-    let runs = scn.expand(&args.scenario)?;
-    check_fits(&args.scenario, &runs)?;
+    let (plan, scenarios) = scn.sweep_plan(&args.scenario)?;
+    let runs: Vec<(String, Scenario)> = plan
+        .points
+        .iter()
+        .map(|p| p.label.clone())
+        .zip(scenarios)
+        .collect();
+    if let Some(k) = args.point {
+        return run_point(k, &plan, &runs, &args, &out, display);
+    }
+    check_fits(&args.scenario, &runs, None)?;
     let single = runs.len() == 1;
+    if !single {
+        plan.write(&out)?;
+    }
     eprintln!(
         "running {} ({} run{}) into {}",
         scn.name,
@@ -78,19 +103,141 @@ pub fn run(args: RunArgs) -> Result<()> {
     let shared = Shared {
         single,
         out: &out,
-        rerun: args.rerun.map(|t| {
-            (
-                t,
-                VizConfig {
-                    image_every: args.rerun_images,
-                    network_every: args.rerun_network,
-                },
-            )
-        }),
+        rerun: rerun_of(&args),
         display: if single { display } else { display.for_sweep() },
     };
     let results = run_all(&runs, &shared);
-    finish(results, &scn, &shared)
+    finish(results, &scn, &plan, &shared)
+}
+
+/// `--slurm`: the job scripts for the sweep's points, submitted unless `--dry-run`.
+fn submit_slurm(args: &RunArgs, scn: &Scenario, out: &Path) -> Result<()> {
+    // Each point is checked here (an unknown key, a bad value); whether it fits in memory is
+    // checked by its task, on the node that runs it.
+    let (plan, _) = scn.sweep_plan(&args.scenario)?;
+    let scenario = args
+        .scenario
+        .canonicalize()
+        .with_context(|| format!("{}", args.scenario.display()))?;
+    let out = if out.is_absolute() {
+        out.to_path_buf()
+    } else {
+        std::env::current_dir()?.join(out)
+    };
+    let job = crate::slurm::Job {
+        scenario: &scenario,
+        out: &out,
+        seed: args.seed,
+        trials: args.trials,
+        plan: &plan,
+    };
+    crate::slurm::submit(&job, &args.slurm, args.dry_run)
+}
+
+/// `--point K`: run point K of the sweep into its sub-folder of `out` (the files a local sweep
+/// writes there, `point.json` included), after checking that `OUT/sweep-plan.json`, if there
+/// is one, is this sweep's (else writing it).
+fn run_point(
+    k: usize,
+    plan: &SweepPlan,
+    runs: &[(String, Scenario)],
+    args: &RunArgs,
+    out: &Path,
+    display: Display,
+) -> Result<()> {
+    if !plan.is_sweep() {
+        bail!("--point runs one point of a [sweep], and this scenario has none");
+    }
+    let Some(point) = plan.points.get(k) else {
+        bail!(
+            "--point {k}: the sweep has {} points (0..={})",
+            plan.points.len(),
+            plan.points.len() - 1
+        );
+    };
+    match SweepPlan::read(out) {
+        Ok(written) if written != *plan => bail!(
+            "{} is the plan of another sweep (was the scenario changed since it was written?); \
+             nothing run",
+            SweepPlan::path_in(out).display()
+        ),
+        Ok(_) => {}
+        Err(_) => plan.write(out)?,
+    }
+    let (label, run) = &runs[k];
+    let status = |status: &str, error: Option<String>| PointStatus {
+        index: k,
+        label: point.label.clone(),
+        status: status.into(),
+        error,
+    };
+    let dir = out.join(label);
+    // Each task checks that its point fits the memory of the machine that runs it.
+    if let Err(e) = check_fits(&args.scenario, std::slice::from_ref(&runs[k]), Some(1)) {
+        status("failed", Some(format!("{e:#}"))).write(&dir)?;
+        return Err(e);
+    }
+    eprintln!(
+        "running point {k} of {} ({label}) into {}",
+        plan.points.len(),
+        dir.display()
+    );
+    let shared = Shared {
+        single: false,
+        out,
+        rerun: rerun_of(args),
+        display,
+    };
+    let mut progress = shared.display.bar(label, label.len(), run.trials);
+    let result = run_one(label, run, &shared, &mut progress);
+    point_status(k, label, &result).write(&dir)?;
+    let (_, summary, oracle) = result?;
+    let row = visuomotor::experiment::SweepRow {
+        label,
+        values: &point.values,
+        fine_moves: point.fine_moves,
+        summary: &summary,
+        oracle: oracle.as_ref(),
+    };
+    print!("{}", experiment::sweep_table(&plan.keys, &[row]));
+    if summary.interrupted {
+        bail!(
+            "interrupted; the results of the trials done are in {}",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// How a point's run ended, for its `point.json`.
+fn point_status(index: usize, label: &str, r: &Result<RunOutcome>) -> PointStatus {
+    let (status, error) = match r {
+        Ok((_, s, _)) if s.interrupted => (
+            "interrupted",
+            Some("interrupted (Ctrl-C or SIGTERM)".into()),
+        ),
+        Ok(_) => ("done", None),
+        Err(e) => ("failed", Some(format!("{e:#}"))),
+    };
+    PointStatus {
+        index,
+        label: label.to_string(),
+        status: status.into(),
+        error,
+    }
+}
+
+/// The `--rerun` target and settings of the command line.
+fn rerun_of(args: &RunArgs) -> Option<(RerunTarget, VizConfig)> {
+    args.rerun.clone().map(|t| {
+        (
+            t,
+            VizConfig {
+                image_every: args.rerun_images,
+                network_every: args.rerun_network,
+            },
+        )
+    })
 }
 
 /// The scenario file with the command line's overrides.
@@ -109,10 +256,10 @@ fn load_scenario(path: &Path, seed: Option<u64>, trials: Option<usize>) -> Resul
 }
 
 /// Refuse, before anything is written, a plan of runs that this machine cannot hold: the runs
-/// of a sweep go in parallel (one per core), so each must fit that many times.
-fn check_fits(path: &Path, runs: &[(String, Scenario)]) -> Result<()> {
+/// of a sweep go in parallel (one per core), so each must fit that many times (or `at_once`).
+fn check_fits(path: &Path, runs: &[(String, Scenario)], at_once: Option<usize>) -> Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let at_once = cores.min(runs.len());
+    let at_once = at_once.unwrap_or(cores.min(runs.len()));
     let physical = scenario::physical_memory();
     for (_, run) in runs {
         if let Err(e) = run.resolved().check_memory(at_once, physical) {
@@ -196,11 +343,22 @@ fn run_one(
     Ok((label.to_string(), summary, oracle))
 }
 
-/// Say every failed run, write `sweep.csv` for a sweep, print the table of results; the first
+/// Say every failed run, write each point's `point.json` and `sweep.csv` for a sweep (from the
+/// points' folders, as `visuomotor collect` does), print the table of results; the first
 /// failure (or the interruption) is the command's error.
-fn finish(results: Vec<Result<RunOutcome>>, scn: &Scenario, shared: &Shared) -> Result<()> {
+fn finish(
+    results: Vec<Result<RunOutcome>>,
+    scn: &Scenario,
+    plan: &SweepPlan,
+    shared: &Shared,
+) -> Result<()> {
     let mut outcomes = Vec::new();
     let mut first_err = None;
+    if !shared.single {
+        for (p, r) in plan.points.iter().zip(&results) {
+            point_status(p.index, &p.label, r).write(&shared.out.join(&p.label))?;
+        }
+    }
     for r in results {
         match r {
             Ok(o) => outcomes.push(o),
@@ -213,10 +371,13 @@ fn finish(results: Vec<Result<RunOutcome>>, scn: &Scenario, shared: &Shared) -> 
             }
         }
     }
-    let table = experiment::results_table(&outcomes, scn.fine_moves);
-    if !shared.single {
-        experiment::output::write_atomic(&shared.out.join("sweep.csv"), table.as_bytes())?;
-    }
+    let table = if shared.single {
+        experiment::results_table(&outcomes, scn.fine_moves)
+    } else {
+        let gathered = collect::gather(shared.out, plan);
+        collect::write_table(shared.out, &gathered)?;
+        gathered.table
+    };
     if table.lines().count() > 1 {
         print!("{table}");
     }

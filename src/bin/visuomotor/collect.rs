@@ -1,0 +1,153 @@
+//! `visuomotor collect OUT`: merge the results of a sweep's points (each in its sub-folder of
+//! OUT, run by `visuomotor run --point K` or a local sweep) into `OUT/sweep.csv`, exactly as a
+//! local sweep writes it, and name every point that is missing or failed with its reason.
+//!
+//! The points are those of `OUT/sweep-plan.json`; each point's folder holds `point.json` (its
+//! status, written when its run ends: `done`, `interrupted` or `failed` with the error),
+//! `summary.json` and, with an oracle pass, `oracle/summary.json`. A local sweep builds its
+//! `sweep.csv` with [`gather`] too, so both are the same bytes.
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use visuomotor::experiment::{self, RunSummary, SweepRow};
+use visuomotor::report::read_summary;
+use visuomotor::scenario::SweepPlan;
+
+#[derive(clap::Args)]
+pub struct CollectArgs {
+    /// The sweep's output folder (holding sweep-plan.json).
+    out: PathBuf,
+}
+
+/// How a point's run ended: `OUT/<label>/point.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PointStatus {
+    pub index: usize,
+    pub label: String,
+    /// `done`, `interrupted` or `failed`.
+    pub status: String,
+    /// Why it failed (the command's error), or what interrupted it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+impl PointStatus {
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
+        let mut text = serde_json::to_string_pretty(self)?;
+        text.push('\n');
+        let path = dir.join("point.json");
+        experiment::output::write_atomic(&path, text.as_bytes())
+            .with_context(|| format!("write {}", path.display()))
+    }
+}
+
+/// The table of the points that have results, and every point without (index, label, reason).
+pub struct Gathered {
+    pub table: String,
+    pub problems: Vec<(usize, String, String)>,
+}
+
+/// One point's results, or why there are none (and whether its row still goes in the table:
+/// an interrupted run's rows are valid for the trials done).
+fn read_point(
+    out: &Path,
+    label: &str,
+) -> (Option<(RunSummary, Option<RunSummary>)>, Option<String>) {
+    let dir = out.join(label);
+    let status: PointStatus = match std::fs::read_to_string(dir.join("point.json")) {
+        Ok(text) => match serde_json::from_str(&text) {
+            Ok(s) => s,
+            Err(e) => return (None, Some(format!("{label}/point.json is unreadable: {e}"))),
+        },
+        Err(_) => {
+            return (
+                None,
+                Some("no result: its run did not end (no point.json)".into()),
+            );
+        }
+    };
+    if status.status == "failed" {
+        let why = status.error.unwrap_or_else(|| "no reason given".into());
+        return (None, Some(format!("failed: {why}")));
+    }
+    let summary = match read_summary(&dir) {
+        Ok(s) => s,
+        Err(e) => return (None, Some(format!("no summary: {e}"))),
+    };
+    let oracle = read_summary(&dir.join("oracle")).ok();
+    let problem = (status.status != "done").then(|| {
+        format!(
+            "{}: {} of {} trials done",
+            status.status, summary.trials_done, summary.trials_planned
+        )
+    });
+    (Some((summary, oracle)), problem)
+}
+
+/// Read every point of `plan` from its folder in `out`: the table (`sweep.csv`) of those with
+/// results, in the plan's order, and the problems.
+pub fn gather(out: &Path, plan: &SweepPlan) -> Gathered {
+    let mut read = Vec::new();
+    let mut problems = Vec::new();
+    for p in &plan.points {
+        let (results, problem) = read_point(out, &p.label);
+        if let Some(why) = problem {
+            problems.push((p.index, p.label.clone(), why));
+        }
+        if let Some(r) = results {
+            read.push((p, r));
+        }
+    }
+    let rows: Vec<SweepRow> = read
+        .iter()
+        .map(|(p, (s, o))| SweepRow {
+            label: &p.label,
+            values: &p.values,
+            fine_moves: p.fine_moves,
+            summary: s,
+            oracle: o.as_ref(),
+        })
+        .collect();
+    Gathered {
+        table: experiment::sweep_table(&plan.keys, &rows),
+        problems,
+    }
+}
+
+/// Write `OUT/sweep.csv` from the gathered table.
+pub fn write_table(out: &Path, g: &Gathered) -> Result<()> {
+    let path = out.join("sweep.csv");
+    experiment::output::write_atomic(&path, g.table.as_bytes())
+        .with_context(|| format!("write {}", path.display()))
+}
+
+pub fn run(args: CollectArgs) -> Result<()> {
+    let plan = SweepPlan::read(&args.out)
+        .context("collect needs the sweep-plan.json a sweep writes into its output folder")?;
+    let g = gather(&args.out, &plan);
+    write_table(&args.out, &g)?;
+    print!("{}", g.table);
+    if g.problems.is_empty() {
+        return Ok(());
+    }
+    let logs = args.out.join("slurm").join("logs");
+    for (index, label, why) in &g.problems {
+        let log = logs.join(format!("point-{index}.out"));
+        let see = if log.exists() {
+            format!(" (log: {})", log.display())
+        } else {
+            String::new()
+        };
+        eprintln!("point {index} ({label}): {why}{see}");
+    }
+    let n = plan.points.len();
+    let bad = g.problems.len();
+    let rows = g.table.lines().count() - 1;
+    bail!(
+        "{bad} of {n} points missing, failed or interrupted; {} holds the {rows} row{} of the points with results",
+        args.out.join("sweep.csv").display(),
+        if rows == 1 { "" } else { "s" }
+    )
+}

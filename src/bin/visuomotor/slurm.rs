@@ -1,0 +1,263 @@
+//! `visuomotor run SCENARIO --slurm`: run the points of a sweep as a Slurm job array (one task
+//! per point, each `visuomotor run SCENARIO --point $SLURM_ARRAY_TASK_ID --out OUT`) and a
+//! collect job (`visuomotor collect OUT`) that depends on it with `afterany`, so that it runs
+//! and reports when a point failed. Writes `OUT/sweep-plan.json` and `OUT/slurm/` (the two job
+//! scripts, `submit.sh` that submits them as this command does, `logs/`), submits both with
+//! `sbatch --parsable` and prints the job ids; `--dry-run` only writes. See docs/cluster.md.
+
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use visuomotor::scenario::SweepPlan;
+
+/// The options of `run --slurm`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct SlurmArgs {
+    /// Run the sweep's points as a Slurm job array and collect them in a job that depends on it
+    /// (docs/cluster.md). With --dry-run: write OUT/slurm/ and submit nothing.
+    #[arg(long)]
+    pub slurm: bool,
+    /// With --slurm: the partition of both jobs (sbatch --partition).
+    #[arg(long, requires = "slurm", value_name = "P")]
+    pub partition: Option<String>,
+    /// With --slurm: the time limit of each task and of the collect job (sbatch --time, e.g.
+    /// 30, 2:00:00, 1-0).
+    #[arg(long, requires = "slurm", value_name = "T")]
+    pub time: Option<String>,
+    /// With --slurm: CPUs of each task (sbatch --cpus-per-task).
+    #[arg(long, requires = "slurm", value_name = "N")]
+    pub cpus_per_task: Option<u32>,
+    /// With --slurm: at most M tasks of the array at once (sbatch --array=0-N%M).
+    #[arg(long, requires = "slurm", value_name = "M")]
+    pub throttle: Option<u32>,
+    /// With --slurm: one more sbatch option for both jobs (repeatable), e.g.
+    /// --sbatch-arg=--account=lab --sbatch-arg=--mem=4G.
+    #[arg(
+        long = "sbatch-arg",
+        requires = "slurm",
+        value_name = "ARG",
+        allow_hyphen_values = true
+    )]
+    pub sbatch_args: Vec<String>,
+}
+
+/// What the job scripts run: this executable on the scenario, with the command line's
+/// overrides, into OUT (all absolute).
+pub struct Job<'a> {
+    pub scenario: &'a Path,
+    pub out: &'a Path,
+    pub seed: Option<u64>,
+    pub trials: Option<usize>,
+    pub plan: &'a SweepPlan,
+}
+
+/// A word for bash, in single quotes.
+fn quote(s: &str) -> String {
+    format!("'{}'", s.replace('\'', "'\\''"))
+}
+
+fn quote_path(p: &Path) -> String {
+    quote(&p.to_string_lossy())
+}
+
+/// A job name Slurm shows: the scenario's name with letters, digits, `-`, `_` and `.` only.
+fn job_name(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// The `#SBATCH` lines both jobs share.
+fn common_header(args: &SlurmArgs) -> String {
+    let mut h = String::new();
+    if let Some(p) = &args.partition {
+        h += &format!("#SBATCH --partition={p}\n");
+    }
+    if let Some(t) = &args.time {
+        h += &format!("#SBATCH --time={t}\n");
+    }
+    for a in &args.sbatch_args {
+        h += &format!("#SBATCH {a}\n");
+    }
+    h
+}
+
+/// The array job: one task per point of the plan.
+pub fn array_script(job: &Job, args: &SlurmArgs, exe: &Path) -> String {
+    let n = job.plan.points.len();
+    let logs = job.out.join("slurm").join("logs");
+    let throttle = args.throttle.map(|m| format!("%{m}")).unwrap_or_default();
+    let mut s = String::from("#!/bin/bash\n");
+    s += "# Written by `visuomotor run --slurm`: one task per point of the sweep; task K runs\n";
+    s += "# point K of sweep-plan.json into its sub-folder of the output folder.\n";
+    s += &format!("#SBATCH --job-name={}\n", job_name(&job.plan.scenario));
+    s += &format!("#SBATCH --array=0-{}{throttle}\n", n - 1);
+    s += &format!("#SBATCH --output={}\n", logs.join("point-%a.out").display());
+    if let Some(c) = args.cpus_per_task {
+        s += &format!("#SBATCH --cpus-per-task={c}\n");
+    }
+    // A task near its time limit gets SIGTERM 60 s before and may be requeued (the resume
+    // from a checkpoint that uses this is a separate part of the run command).
+    s += "#SBATCH --requeue\n#SBATCH --signal=B:TERM@60\n";
+    s += &common_header(args);
+    s += &format!(
+        "exec {} run {} --point \"$SLURM_ARRAY_TASK_ID\" --out {}",
+        quote_path(exe),
+        quote_path(job.scenario),
+        quote_path(job.out)
+    );
+    if let Some(seed) = job.seed {
+        s += &format!(" --seed {seed}");
+    }
+    if let Some(t) = job.trials {
+        s += &format!(" --trials {t}");
+    }
+    s.push('\n');
+    s
+}
+
+/// The collect job (submitted with `--dependency=afterany:<array job id>`).
+pub fn collect_script(job: &Job, args: &SlurmArgs, exe: &Path) -> String {
+    let logs = job.out.join("slurm").join("logs");
+    let mut s = String::from("#!/bin/bash\n");
+    s += "# Written by `visuomotor run --slurm`: merges the points into sweep.csv once every\n";
+    s += "# task of the array job has ended (submitted with --dependency=afterany:<array id>).\n";
+    s += &format!(
+        "#SBATCH --job-name={}-collect\n",
+        job_name(&job.plan.scenario)
+    );
+    s += &format!("#SBATCH --output={}\n", logs.join("collect.out").display());
+    s += "#SBATCH --cpus-per-task=1\n";
+    s += &common_header(args);
+    s += &format!("exec {} collect {}\n", quote_path(exe), quote_path(job.out));
+    s
+}
+
+/// `submit.sh`: what `--slurm` does after writing the scripts, for a `--dry-run`'s user.
+fn submit_script(dir: &Path) -> String {
+    let array = quote_path(&dir.join("array.sh"));
+    let collect = quote_path(&dir.join("collect.sh"));
+    format!(
+        "#!/bin/bash\n# Submits the array job and the collect job after it, as `visuomotor run --slurm` does.\n\
+         set -euo pipefail\n\
+         array=$(sbatch --parsable {array})\narray=${{array%%;*}}\n\
+         collect=$(sbatch --parsable --dependency=afterany:$array {collect})\ncollect=${{collect%%;*}}\n\
+         echo \"array job $array, collect job $collect\"\n"
+    )
+}
+
+/// `sbatch` on PATH, if there is one.
+fn find_sbatch() -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join("sbatch"))
+        .find(|p| p.is_file())
+}
+
+/// `sbatch --parsable EXTRA... SCRIPT`: the job id.
+fn sbatch(sbatch: &Path, extra: &[String], script: &Path) -> Result<String> {
+    let o = Command::new(sbatch)
+        .arg("--parsable")
+        .args(extra)
+        .arg(script)
+        .output()
+        .with_context(|| format!("run {}", sbatch.display()))?;
+    if !o.status.success() {
+        bail!(
+            "sbatch {} failed ({}): {}",
+            script.display(),
+            o.status,
+            String::from_utf8_lossy(&o.stderr).trim()
+        );
+    }
+    let text = String::from_utf8_lossy(&o.stdout);
+    // `--parsable` prints `id` or `id;cluster`.
+    let id = text.trim().split(';').next().unwrap_or("").to_string();
+    if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
+        bail!("sbatch {} printed no job id: {text:?}", script.display());
+    }
+    Ok(id)
+}
+
+fn write_script(path: &Path, text: &str) -> Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::write(path, text).with_context(|| format!("write {}", path.display()))?;
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o755))
+        .with_context(|| format!("chmod {}", path.display()))
+}
+
+/// Write OUT/sweep-plan.json and OUT/slurm/, and unless `dry_run` submit both jobs and say how
+/// to watch them. Without `sbatch` on PATH (and no `--dry-run`) nothing is written.
+pub fn submit(job: &Job, args: &SlurmArgs, dry_run: bool) -> Result<()> {
+    if !job.plan.is_sweep() {
+        bail!(
+            "--slurm runs the points of a [sweep], and this scenario has none (run it without --slurm, or add e.g. `[sweep] seeds = [1, 2]`)"
+        );
+    }
+    let sbatch_exe = if dry_run {
+        None
+    } else {
+        Some(find_sbatch().context(
+            "--slurm: `sbatch` is not on PATH (is this a Slurm login node?); nothing written or \
+             submitted. --dry-run writes the job scripts without submitting them",
+        )?)
+    };
+    let exe = std::env::current_exe()
+        .and_then(|p| p.canonicalize())
+        .context("the path of this executable")?;
+    let dir = job.out.join("slurm");
+    std::fs::create_dir_all(dir.join("logs"))
+        .with_context(|| format!("create {}", dir.join("logs").display()))?;
+    job.plan.write(job.out)?;
+    let (array, collect) = (dir.join("array.sh"), dir.join("collect.sh"));
+    write_script(&array, &array_script(job, args, &exe))?;
+    write_script(&collect, &collect_script(job, args, &exe))?;
+    write_script(&dir.join("submit.sh"), &submit_script(&dir))?;
+    let n = job.plan.points.len();
+    let Some(sbatch_exe) = sbatch_exe else {
+        println!(
+            "wrote {} ({n} points), {} and {}; submit with: bash {}",
+            SweepPlan::path_in(job.out).display(),
+            array.display(),
+            collect.display(),
+            dir.join("submit.sh").display()
+        );
+        return Ok(());
+    };
+    let array_id = sbatch(&sbatch_exe, &[], &array)?;
+    let collect_id = sbatch(
+        &sbatch_exe,
+        &[format!("--dependency=afterany:{array_id}")],
+        &collect,
+    )
+    .with_context(|| {
+        format!("the array job {array_id} is submitted (scancel {array_id} cancels it)")
+    })?;
+    std::fs::write(
+        dir.join("jobs"),
+        format!("array {array_id}\ncollect {collect_id}\n"),
+    )
+    .with_context(|| format!("write {}", dir.join("jobs").display()))?;
+    println!(
+        "submitted array job {array_id} ({n} tasks, points 0-{}) and collect job {collect_id} (after all of them)",
+        n - 1
+    );
+    println!("watch:   squeue -j {array_id},{collect_id}");
+    println!(
+        "logs:    {}/point-<K>.out, {}/collect.out",
+        dir.join("logs").display(),
+        dir.join("logs").display()
+    );
+    println!(
+        "results: {} when the collect job has run (or: visuomotor collect {})",
+        job.out.join("sweep.csv").display(),
+        job.out.display()
+    );
+    Ok(())
+}
