@@ -6,6 +6,8 @@ mod common;
 mod defaults;
 #[path = "experiment/generalisation.rs"]
 mod generalisation;
+#[path = "experiment/slurm.rs"]
+mod slurm;
 
 use common::{bin, root, run, scenario};
 use std::path::{Path, PathBuf};

@@ -1,0 +1,501 @@
+//! Grid sweeps, `run --point K`, `collect`, and `run --slurm` on a real Slurm (the one-node
+//! cluster of `../shared/ci/start-slurm-local.sh`, which `.ci/run` starts). Without `sbatch` on
+//! PATH the Slurm tests say that they are skipped and pass, except under CI (`CI=true`), where
+//! they fail.
+
+use super::common::bin;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+use visuomotor::scenario::{Scenario, SweepPlan};
+
+fn tmp(name: &str) -> PathBuf {
+    super::common::scratch("visuomotor-slurm", name)
+}
+
+/// 2 keys x 2 values x 2 seeds, 300 trials each on the kinematic arm: 8 points.
+const GRID: &str = "name = \"grid\"\ntrials = 300\nrig = \"kinematic\"\n\
+    [learner]\nalgorithm = \"neural_gas\"\nunits = 100\n\
+    [sweep]\nseeds = [1, 2]\n[sweep.grid]\n\"learner.units\" = [20, 40]\n\"learner.lambda.initial\" = [150.0, 100.0]\n";
+
+/// The labels of GRID's points, in their documented order: the keys as written (units first,
+/// though the TOML reader sorts `lambda` before it), the first slowest, the seeds fastest.
+const LABELS: [&str; 8] = [
+    "learner.units=20_learner.lambda.initial=150.0_seed=1",
+    "learner.units=20_learner.lambda.initial=150.0_seed=2",
+    "learner.units=20_learner.lambda.initial=100.0_seed=1",
+    "learner.units=20_learner.lambda.initial=100.0_seed=2",
+    "learner.units=40_learner.lambda.initial=150.0_seed=1",
+    "learner.units=40_learner.lambda.initial=150.0_seed=2",
+    "learner.units=40_learner.lambda.initial=100.0_seed=1",
+    "learner.units=40_learner.lambda.initial=100.0_seed=2",
+];
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// `visuomotor ARGS...`, quiet.
+fn vm(args: &[&std::ffi::OsStr]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn local_sweep(scn: &Path, out: &Path) {
+    let o = vm(&[
+        "run".as_ref(),
+        scn.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--quiet".as_ref(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+}
+
+#[test]
+fn a_grid_sweep_has_its_points_in_order_with_full_keys_and_one_column_per_key() {
+    let dir = tmp("grid");
+    let p = write(&dir, "grid.toml", GRID);
+    let out = dir.join("o");
+    local_sweep(&p, &out);
+    let plan = SweepPlan::read(&out).unwrap();
+    assert_eq!(plan.keys, ["learner.units", "learner.lambda.initial"]);
+    let labels: Vec<&str> = plan.points.iter().map(|p| p.label.as_str()).collect();
+    assert_eq!(labels, LABELS);
+    for (i, pt) in plan.points.iter().enumerate() {
+        assert_eq!(pt.index, i);
+        assert!(!pt.label.contains(','), "{}", pt.label);
+    }
+    assert_eq!(plan.points[6].values, ["40", "100.0"]);
+    let s = Scenario::load(out.join(LABELS[6]).join("scenario.toml")).unwrap();
+    assert_eq!(s.learner.config.units(), 40);
+    assert_eq!(s.seed, 1);
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 9);
+    assert!(
+        lines[0].starts_with("run,learner.units,learner.lambda.initial,seed,trials_done,"),
+        "{}",
+        lines[0]
+    );
+    assert!(
+        lines[7].starts_with(&format!("{},40,100.0,1,300,", LABELS[6])),
+        "{}",
+        lines[7]
+    );
+    // The scenario's own text of the lambda values reached the point's learner.
+    let as_run = std::fs::read_to_string(out.join(LABELS[6]).join("scenario.toml")).unwrap();
+    let lambda = as_run.split("[learner.lambda]").nth(1).unwrap();
+    assert!(lambda.contains("initial = 100.0"), "{as_run}");
+}
+
+#[test]
+fn points_run_one_by_one_collect_into_the_same_sweep_csv_and_a_missing_one_is_named() {
+    let dir = tmp("points");
+    let p = write(&dir, "grid.toml", GRID);
+    let local = dir.join("local");
+    local_sweep(&p, &local);
+    let points = dir.join("points");
+    for k in 0..8 {
+        let o = vm(&[
+            "run".as_ref(),
+            p.as_os_str(),
+            "--point".as_ref(),
+            k.to_string().as_ref(),
+            "--out".as_ref(),
+            points.as_os_str(),
+            "--quiet".as_ref(),
+        ]);
+        assert!(o.status.success(), "point {k}: {}", text(&o));
+    }
+    // Exactly the files a local sweep writes into a point's folder.
+    let files = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    for label in LABELS {
+        assert_eq!(
+            files(&local.join(label)),
+            files(&points.join(label)),
+            "{label}"
+        );
+        for f in ["trials.csv", "learner_state.json", "point.json"] {
+            assert_eq!(
+                std::fs::read(local.join(label).join(f)).unwrap(),
+                std::fs::read(points.join(label).join(f)).unwrap(),
+                "{label}/{f}"
+            );
+        }
+    }
+    let o = vm(&["collect".as_ref(), points.as_os_str()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let local_csv = std::fs::read(local.join("sweep.csv")).unwrap();
+    assert_eq!(std::fs::read(points.join("sweep.csv")).unwrap(), local_csv);
+    // A point without results: named, exit 2, the other rows kept, nothing else touched.
+    std::fs::remove_dir_all(points.join(LABELS[3])).unwrap();
+    let before = std::fs::read(points.join(LABELS[2]).join("trials.csv")).unwrap();
+    let o = vm(&["collect".as_ref(), points.as_os_str()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!("point 3 ({}): no result", LABELS[3])),
+        "{err}"
+    );
+    assert_eq!(
+        err.lines().filter(|l| l.starts_with("error")).count(),
+        1,
+        "{err}"
+    );
+    let csv = std::fs::read_to_string(points.join("sweep.csv")).unwrap();
+    let want: Vec<&str> = std::str::from_utf8(&local_csv)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with(LABELS[3]))
+        .collect();
+    assert_eq!(csv.lines().collect::<Vec<_>>(), want);
+    assert_eq!(
+        std::fs::read(points.join(LABELS[2]).join("trials.csv")).unwrap(),
+        before
+    );
+    // A point beyond the sweep, and a folder without a plan: one clear error each.
+    let o = vm(&[
+        "run".as_ref(),
+        p.as_os_str(),
+        "--point".as_ref(),
+        "8".as_ref(),
+        "--out".as_ref(),
+        points.as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("--point 8: the sweep has 8 points"),
+        "{}",
+        text(&o)
+    );
+    let o = vm(&["collect".as_ref(), dir.join("nothing").as_os_str()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("sweep-plan.json"), "{}", text(&o));
+}
+
+#[test]
+fn an_unknown_grid_key_is_one_clear_error_and_nothing_is_written() {
+    let dir = tmp("unknown");
+    let p = write(
+        &dir,
+        "bad.toml",
+        &GRID.replace("learner.lambda.initial", "learner.lambda.inital"),
+    );
+    let out = dir.join("o");
+    for extra in [&[][..], &["--slurm", "--dry-run"][..]] {
+        let mut c = bin();
+        c.arg("run").arg(&p).arg("--out").arg(&out).args(extra);
+        let o = c.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("sweep.grid key `learner.lambda.inital`: no key `inital` here"),
+            "{err}"
+        );
+        assert_eq!(
+            err.lines().filter(|l| l.starts_with("error")).count(),
+            1,
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+}
+
+#[test]
+fn slurm_without_sbatch_is_one_error_and_the_dry_run_writes_the_job_scripts() {
+    let dir = tmp("nosbatch");
+    let p = write(&dir, "grid.toml", GRID);
+    let out = dir.join("o");
+    let o = bin()
+        .arg("run")
+        .arg(&p)
+        .arg("--out")
+        .arg(&out)
+        .arg("--slurm")
+        .env("PATH", dir.join("empty"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("`sbatch` is not on PATH"), "{err}");
+    assert_eq!(
+        err.lines().filter(|l| l.starts_with("error")).count(),
+        1,
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing written without --dry-run");
+    let o = bin()
+        .arg("run")
+        .arg(&p)
+        .arg("--out")
+        .arg(&out)
+        .args([
+            "--slurm",
+            "--dry-run",
+            "--throttle",
+            "3",
+            "--partition",
+            "debug",
+        ])
+        .args([
+            "--time",
+            "10",
+            "--cpus-per-task",
+            "1",
+            "--sbatch-arg=--mem=1G",
+        ])
+        .env("PATH", dir.join("empty"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let array = std::fs::read_to_string(out.join("slurm/array.sh")).unwrap();
+    let out_abs = out.canonicalize().unwrap();
+    for line in [
+        "#SBATCH --array=0-7%3",
+        "#SBATCH --requeue",
+        "#SBATCH --signal=B:TERM@60",
+        "#SBATCH --partition=debug",
+        "#SBATCH --time=10",
+        "#SBATCH --cpus-per-task=1",
+        "#SBATCH --mem=1G",
+        &format!(
+            "#SBATCH --output={}/slurm/logs/point-%a.out",
+            out_abs.display()
+        ),
+    ] {
+        assert!(array.lines().any(|l| l == line), "{line} in:\n{array}");
+    }
+    let exe = Path::new(env!("CARGO_BIN_EXE_visuomotor"))
+        .canonicalize()
+        .unwrap();
+    let task = array.lines().last().unwrap();
+    assert_eq!(
+        task,
+        format!(
+            "exec '{}' run '{}' --point \"$SLURM_ARRAY_TASK_ID\" --out '{}'",
+            exe.display(),
+            p.canonicalize().unwrap().display(),
+            out_abs.display()
+        )
+    );
+    let collect = std::fs::read_to_string(out.join("slurm/collect.sh")).unwrap();
+    assert!(collect.contains(&format!(
+        "exec '{}' collect '{}'",
+        exe.display(),
+        out_abs.display()
+    )));
+    let submit = std::fs::read_to_string(out.join("slurm/submit.sh")).unwrap();
+    assert!(submit.contains("--dependency=afterany:$array"), "{submit}");
+    assert!(out.join("slurm/logs").is_dir());
+    assert_eq!(SweepPlan::read(&out).unwrap().points.len(), 8);
+}
+
+// ---- on a real Slurm -------------------------------------------------------------------------
+
+/// Whether `sbatch` is on PATH; without it the test is skipped (said on stderr), except under
+/// CI (`CI=true`), where it fails.
+fn slurm_or_skip(test: &str) -> bool {
+    let found = std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("sbatch").is_file()));
+    if !found {
+        assert_ne!(
+            std::env::var("CI").as_deref(),
+            Ok("true"),
+            "{test}: CI=true but `sbatch` is not on PATH (.ci/run starts the local Slurm)"
+        );
+        eprintln!("SKIPPED {test}: `sbatch` is not on PATH (no Slurm here)");
+    }
+    found
+}
+
+/// Submit with `--slurm`; the array and the collect job ids (from OUT/slurm/jobs).
+fn submit(scn: &Path, out: &Path) -> (String, String) {
+    let o = vm(&[
+        "run".as_ref(),
+        scn.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--slurm".as_ref(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("squeue -j"), "{stdout}");
+    let jobs = std::fs::read_to_string(out.join("slurm/jobs")).unwrap();
+    let id = |what: &str| {
+        jobs.lines()
+            .find_map(|l| l.strip_prefix(what))
+            .unwrap()
+            .trim()
+            .to_string()
+    };
+    let (a, c) = (id("array "), id("collect "));
+    assert!(
+        stdout.contains(&format!("array job {a}")) && stdout.contains(&format!("collect job {c}"))
+    );
+    (a, c)
+}
+
+/// Poll `squeue` every 0.3 s until neither job is queued or running (at most `limit`).
+fn wait_for(jobs: &[&str], limit: Duration) {
+    let t0 = Instant::now();
+    loop {
+        let o = Command::new("squeue")
+            .args(["-h", "-o", "%i %T", "-j", &jobs.join(",")])
+            .output()
+            .unwrap();
+        let listed = String::from_utf8_lossy(&o.stdout).trim().to_string();
+        if o.status.success() && listed.is_empty() {
+            return;
+        }
+        assert!(
+            t0.elapsed() < limit,
+            "jobs {jobs:?} still queued after {limit:?}: {listed}"
+        );
+        std::thread::sleep(Duration::from_millis(300));
+    }
+}
+
+/// Slurm's records of a job (one line per array task): `scontrol -o show job ID`.
+fn records(id: &str) -> Vec<String> {
+    let o = Command::new("scontrol")
+        .args(["-o", "show", "job", id])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "scontrol: {}", text(&o));
+    String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(String::from)
+        .collect()
+}
+
+fn field<'a>(record: &'a str, name: &str) -> &'a str {
+    record
+        .split_whitespace()
+        .find_map(|w| w.strip_prefix(name).and_then(|w| w.strip_prefix('=')))
+        .unwrap_or_else(|| panic!("no {name} in {record}"))
+}
+
+#[test]
+fn a_grid_through_slurm_gives_the_local_sweep_csv() {
+    if !slurm_or_skip("a_grid_through_slurm_gives_the_local_sweep_csv") {
+        return;
+    }
+    let dir = tmp("slurm-grid");
+    let p = write(&dir, "grid.toml", GRID);
+    let local = dir.join("local");
+    local_sweep(&p, &local);
+    let out = dir.join("slurm");
+    let t0 = Instant::now();
+    let (array, collect) = submit(&p, &out);
+    wait_for(&[&array, &collect], Duration::from_secs(300));
+    eprintln!(
+        "slurm grid: 8 tasks and the collect job done in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("sweep.csv")).unwrap(),
+        std::fs::read_to_string(local.join("sweep.csv")).unwrap()
+    );
+    // Slurm's own records: 8 array tasks 0..7 and the collect job, all completed with exit 0.
+    let tasks = records(&array);
+    let mut ids: Vec<usize> = tasks
+        .iter()
+        .map(|r| {
+            assert_eq!(field(r, "ArrayJobId"), array);
+            assert_eq!(field(r, "JobState"), "COMPLETED", "{r}");
+            assert_eq!(field(r, "ExitCode"), "0:0", "{r}");
+            field(r, "ArrayTaskId").parse().unwrap()
+        })
+        .collect();
+    ids.sort();
+    assert_eq!(ids, (0..8).collect::<Vec<_>>());
+    let c = records(&collect);
+    assert_eq!(c.len(), 1);
+    assert_eq!(field(&c[0], "JobState"), "COMPLETED", "{}", c[0]);
+    assert_eq!(field(&c[0], "ExitCode"), "0:0");
+    for k in 0..8 {
+        let log = std::fs::read_to_string(out.join(format!("slurm/logs/point-{k}.out"))).unwrap();
+        assert!(
+            log.contains(&format!("running point {k} of 8 ({})", LABELS[k])),
+            "{log}"
+        );
+    }
+    let log = std::fs::read_to_string(out.join("slurm/logs/collect.out")).unwrap();
+    assert!(log.starts_with("run,learner.units,"), "{log}");
+}
+
+#[test]
+fn a_failed_point_on_slurm_is_named_by_collect_and_the_others_are_kept() {
+    if !slurm_or_skip("a_failed_point_on_slurm_is_named_by_collect_and_the_others_are_kept") {
+        return;
+    }
+    let dir = tmp("slurm-bad");
+    // 4e9 units is a valid scenario but needs terabytes: the task of that point refuses it on
+    // its node (a sweep on one machine refuses the whole sweep up front).
+    let p = write(
+        &dir,
+        "bad.toml",
+        "name = \"bad\"\ntrials = 100\nrig = \"kinematic\"\n[sweep]\nseeds = [1]\n\
+         [sweep.grid]\n\"learner.units\" = [20, 4000000000, 30]\n",
+    );
+    let out = dir.join("o");
+    let (array, collect) = submit(&p, &out);
+    wait_for(&[&array, &collect], Duration::from_secs(180));
+    let by_task: Vec<(String, String, String)> = records(&array)
+        .iter()
+        .map(|r| {
+            (
+                field(r, "ArrayTaskId").to_string(),
+                field(r, "JobState").to_string(),
+                field(r, "ExitCode").to_string(),
+            )
+        })
+        .collect();
+    for (task, state, code) in &by_task {
+        let want = if task == "1" {
+            ("FAILED", "2:0")
+        } else {
+            ("COMPLETED", "0:0")
+        };
+        assert_eq!((state.as_str(), code.as_str()), want, "task {task}");
+    }
+    assert_eq!(by_task.len(), 3);
+    // The collect job ran after the failure (afterany), and failed, naming the point.
+    let c = records(&collect);
+    assert_eq!(field(&c[0], "JobState"), "FAILED", "{}", c[0]);
+    assert_eq!(field(&c[0], "ExitCode"), "2:0");
+    let log = std::fs::read_to_string(out.join("slurm/logs/collect.out")).unwrap();
+    assert!(
+        log.contains("point 1 (learner.units=4000000000_seed=1): failed:")
+            && log.contains("too large for this machine"),
+        "{log}"
+    );
+    assert!(log.contains("slurm/logs/point-1.out"), "{log}");
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let runs: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(runs, ["learner.units=20_seed=1", "learner.units=30_seed=1"]);
+    for label in runs {
+        assert!(out.join(label).join("trials.csv").exists());
+    }
+}
