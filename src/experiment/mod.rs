@@ -60,4 +60,4 @@ pub use rest::go_to_rest;
 pub use rig_factory::{build_rig, build_rig_with_model};
 pub use run::{RunControl, RunOutcome, run, run_with, run_with_oracle};
 pub use stream::{Stream, stream_seed};
-pub use table::{SweepRow, results_table, sweep_table};
+pub use table::{SweepRow, plan_table, results_table, sweep_table};

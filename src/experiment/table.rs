@@ -90,3 +90,23 @@ pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
     }
     table
 }
+
+/// `sweep.csv` of a sweep's outcomes (matched to the plan's points by label, in the plan's
+/// order; a point without an outcome has no row), with one column per swept key.
+pub fn plan_table(plan: &crate::scenario::SweepPlan, outcomes: &[RunOutcome]) -> String {
+    let rows: Vec<SweepRow> = plan
+        .points
+        .iter()
+        .filter_map(|p| {
+            let (_, s, o) = outcomes.iter().find(|(label, _, _)| *label == p.label)?;
+            Some(SweepRow {
+                label: &p.label,
+                values: &p.values,
+                fine_moves: p.fine_moves,
+                summary: s,
+                oracle: o.as_ref(),
+            })
+        })
+        .collect();
+    sweep_table(&plan.keys, &rows)
+}

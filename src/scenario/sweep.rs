@@ -153,3 +153,111 @@ impl Sweep {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Scenario, ScenarioErrorKind};
+    use std::path::Path;
+
+    fn plan_of(text: &str) -> Result<super::super::SweepPlan, super::super::ScenarioError> {
+        let p = Path::new("t.toml");
+        Scenario::from_str_at(text, p)?
+            .sweep_plan(p)
+            .map(|(plan, _)| plan)
+    }
+
+    fn labels(text: &str) -> Vec<String> {
+        plan_of(text)
+            .unwrap()
+            .points
+            .into_iter()
+            .map(|p| p.label)
+            .collect()
+    }
+
+    #[test]
+    fn the_grid_keeps_the_files_order_and_the_first_key_varies_slowest() {
+        let text = "[sweep]\nseeds = [7]\n[sweep.grid]\n\"sampler.seed_offset\" = [1]\n";
+        // (A key the scenario does not have is refused; see below.)
+        assert!(plan_of(text).is_err());
+        let text = "[sweep.grid]\n\"trials\" = [10, 20]\n\"fine_moves\" = [2, 1]\n";
+        assert_eq!(
+            labels(text),
+            [
+                "trials=10_fine_moves=2",
+                "trials=10_fine_moves=1",
+                "trials=20_fine_moves=2",
+                "trials=20_fine_moves=1"
+            ]
+        );
+        let swapped = "[sweep.grid]\n\"fine_moves\" = [2, 1]\n\"trials\" = [10, 20]\n";
+        assert_eq!(labels(swapped)[1], "fine_moves=2_trials=20");
+        let plan = plan_of(swapped).unwrap();
+        assert_eq!(plan.keys, ["fine_moves", "trials"]);
+        assert_eq!(plan.points[1].fine_moves, 2);
+    }
+
+    #[test]
+    fn the_one_key_form_keeps_its_short_labels() {
+        let text = "[sweep]\nkey = \"learner.units\"\nvalues = [20, 40]\nseeds = [1, 2]\n";
+        assert_eq!(
+            labels(text),
+            [
+                "units=20_seed=1",
+                "units=20_seed=2",
+                "units=40_seed=1",
+                "units=40_seed=2"
+            ]
+        );
+    }
+
+    #[test]
+    fn labels_hold_no_comma_slash_or_space_and_must_differ() {
+        let text =
+            "[sweep.grid]\n\"name\" = [\"a, b/c\", \"d e\"]\n\"cameras.noise.sigma\" = [0.5]\n";
+        assert_eq!(
+            labels(text),
+            [
+                "name=a--b-c_cameras.noise.sigma=0.5",
+                "name=d-e_cameras.noise.sigma=0.5"
+            ]
+        );
+        let plan = plan_of(text).unwrap();
+        assert_eq!(plan.points[0].values, ["a, b/c", "0.5"]);
+        let same = "[sweep.grid]\n\"name\" = [\"a b\", \"a/b\"]\n";
+        let e = plan_of(same).unwrap_err();
+        assert!(
+            matches!(
+                e.kind,
+                ScenarioErrorKind::SweepLabel {
+                    first: 0,
+                    second: 1,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn bad_grids_are_refused_naming_the_key() {
+        let e = plan_of("[sweep.grid]\n\"learner.unit\" = [1]\n").unwrap_err();
+        assert!(
+            e.to_string().contains("sweep.grid key `learner.unit`"),
+            "{e}"
+        );
+        let e =
+            plan_of("[sweep]\nkey = \"trials\"\nvalues = [1]\n[sweep.grid]\n\"trials\" = [2]\n")
+                .unwrap_err();
+        assert_eq!(e.key(), Some("sweep.grid"), "{e}");
+        let e = plan_of("[sweep.grid]\n\"trials\" = []\n").unwrap_err();
+        assert_eq!(e.key(), Some("sweep.grid.\"trials\""), "{e}");
+        let e = plan_of("[sweep.grid]\n\"seed\" = [1, 2]\n").unwrap_err();
+        assert!(e.to_string().contains("seeds = [...]"), "{e}");
+        let e = plan_of("[sweep.grid]\n\"learner.units\" = [20, 0]\n").unwrap_err();
+        assert!(
+            e.to_string().contains("sweep value learner.units = 0"),
+            "{e}"
+        );
+    }
+}

@@ -75,7 +75,7 @@ fn run_one(
         })
         .collect::<Result<Vec<_>, _>>()?;
     if !single {
-        let table = experiment::results_table(&outcomes, scn.fine_moves);
+        let table = experiment::plan_table(&scn.sweep_plan(path)?.0, &outcomes);
         let path = dir.join("sweep.csv");
         experiment::output::write_atomic(&path, table.as_bytes())
             .map_err(|source| StudyError::Write { path, source })?;
