@@ -430,10 +430,10 @@ fn a_grid_through_slurm_gives_the_local_sweep_csv() {
     assert_eq!(c.len(), 1);
     assert_eq!(field(&c[0], "JobState"), "COMPLETED", "{}", c[0]);
     assert_eq!(field(&c[0], "ExitCode"), "0:0");
-    for k in 0..8 {
+    for (k, label) in LABELS.iter().enumerate() {
         let log = std::fs::read_to_string(out.join(format!("slurm/logs/point-{k}.out"))).unwrap();
         assert!(
-            log.contains(&format!("running point {k} of 8 ({})", LABELS[k])),
+            log.contains(&format!("running point {k} of 8 ({label})")),
             "{log}"
         );
     }
