@@ -320,7 +320,13 @@ fn slurm_or_skip(test: &str) -> bool {
             Ok("true"),
             "{test}: CI=true but `sbatch` is not on PATH (.ci/run starts the local Slurm)"
         );
-        eprintln!("SKIPPED {test}: `sbatch` is not on PATH (no Slurm here)");
+        // Past the test harness's capture (which takes only `print!`/`eprint!`), so that the
+        // skip shows in a passing run.
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED {test}: `sbatch` is not on PATH (no Slurm here)"
+        );
     }
     found
 }

@@ -112,6 +112,9 @@ pub fn run(args: RunArgs) -> Result<()> {
 
 /// `--slurm`: the job scripts for the sweep's points, submitted unless `--dry-run`.
 fn submit_slurm(args: &RunArgs, scn: &Scenario, out: &Path) -> Result<()> {
+    if args.rerun.is_some() {
+        bail!("--rerun is not passed on to the Slurm tasks: run a point with --point K --rerun");
+    }
     // Each point is checked here (an unknown key, a bad value); whether it fits in memory is
     // checked by its task, on the node that runs it.
     let (plan, _) = scn.sweep_plan(&args.scenario)?;
