@@ -309,26 +309,33 @@ fn slurm_without_sbatch_is_one_error_and_the_dry_run_writes_the_job_scripts() {
 
 // ---- on a real Slurm -------------------------------------------------------------------------
 
-/// Whether `sbatch` is on PATH; without it the test is skipped (said on stderr), except under
-/// CI (`CI=true`), where it fails.
+/// Whether there is a Slurm to submit to: `sbatch` on PATH and a controller that answers
+/// `squeue`. Without one the test is skipped (said on stderr), except under CI (`CI=true`),
+/// where it fails.
 fn slurm_or_skip(test: &str) -> bool {
     let found = std::env::var_os("PATH")
         .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("sbatch").is_file()));
-    if !found {
-        assert_ne!(
-            std::env::var("CI").as_deref(),
-            Ok("true"),
-            "{test}: CI=true but `sbatch` is not on PATH (.ci/run starts the local Slurm)"
-        );
-        // Past the test harness's capture (which takes only `print!`/`eprint!`), so that the
-        // skip shows in a passing run.
-        use std::io::Write;
-        let _ = writeln!(
-            std::io::stderr(),
-            "SKIPPED {test}: `sbatch` is not on PATH (no Slurm here)"
-        );
-    }
-    found
+    let why = if !found {
+        "`sbatch` is not on PATH (no Slurm here)"
+    } else if !Command::new("squeue")
+        .arg("-h")
+        .output()
+        .is_ok_and(|o| o.status.success())
+    {
+        "`sbatch` is on PATH but no Slurm controller answers `squeue`"
+    } else {
+        return true;
+    };
+    assert_ne!(
+        std::env::var("CI").as_deref(),
+        Ok("true"),
+        "{test}: CI=true but {why} (.ci/run starts the local Slurm)"
+    );
+    // Past the test harness's capture (which takes only `print!`/`eprint!`), so that the
+    // skip shows in a passing run.
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "SKIPPED {test}: {why}");
+    false
 }
 
 /// Submit with `--slurm`; the array and the collect job ids (from OUT/slurm/jobs).
