@@ -89,7 +89,8 @@ pub fn run(args: RunArgs) -> Result<()> {
         return run_point(k, &plan, &runs, &args, &out, display);
     }
     check_fits(&args.scenario, &runs, None)?;
-    let single = runs.len() == 1;
+    // A `[sweep]` of one point is a sweep too (its sub-folder, sweep.csv), as on Slurm.
+    let single = !plan.is_sweep();
     if !single {
         plan.write(&out)?;
     }
