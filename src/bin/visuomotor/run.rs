@@ -98,7 +98,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         "running {} ({} run{}) into {}",
         scn.name,
         runs.len(),
-        if single { "" } else { "s" },
+        if runs.len() == 1 { "" } else { "s" },
         out.display()
     );
     let shared = Shared {
