@@ -43,14 +43,14 @@ fn csv_field(s: &str) -> String {
 
 /// `sweep.csv`: one row per run with its label, the value of each swept key (one column per
 /// key, named by the dotted key), the seed, the final moving averages (mm), failures, recovery
-/// trials of the geometry events and the oracle's fine-move-1 error.
+/// (learning steps, fine move 1) of the geometry events and the oracle's fine-move-1 error.
 pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
     let mut table = String::from("run,");
     for k in keys {
         table += &csv_field(k);
         table.push(',');
     }
-    table += "seed,trials_done,ok,failed,coarse_mm,fine1_mm,final_fine_mm,recovery_trials,oracle_fine1_mm\n";
+    table += "seed,trials_done,ok,failed,coarse_mm,fine1_mm,final_fine_mm,recovery_steps,oracle_fine1_mm\n";
     let mm = |x: Option<f64>| x.map(|v| format!("{v:.3}")).unwrap_or_default();
     for row in rows {
         let s = row.summary;
@@ -58,7 +58,7 @@ pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
         let rec = s
             .events
             .iter()
-            .filter_map(|e| e.recovery_trials)
+            .filter_map(|e| e.recovery_steps)
             .map(|r| r.to_string())
             .collect::<Vec<_>>()
             .join(";");

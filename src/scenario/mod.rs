@@ -9,7 +9,7 @@
 //! - [`RigKind`] (`kind.rs`): which arm.
 //! - [`LearnerSection`] (`learner.rs`): `[learner]`, the learner's configuration and
 //!   [`OnRejected`], what a trial does with a refused command.
-//! - [`Event`] (`event.rs`): timed events and their checks.
+//! - [`Event`] (`event.rs`): timed events on the trial or the learning-step clock ([`When`]).
 //! - [`Sweep`], [`Grid`] (`sweep.rs`): several runs of one scenario (one key, a grid of keys,
 //!   seeds).
 //! - [`SweepPlan`] (`plan.rs`): the points of a sweep, their order and labels,
@@ -30,7 +30,7 @@ mod sweep;
 
 pub use budget::{MemoryEstimate, gib, physical_memory};
 pub use error::{ScenarioError, ScenarioErrorKind};
-pub use event::Event;
+pub use event::{Clock, Event, Now, When};
 pub use kind::RigKind;
 pub use learner::{LearnerSection, OnRejected};
 pub use plan::{PlanError, SweepPlan, SweepPoint, value_text};
