@@ -512,3 +512,32 @@ fn a_failed_point_on_slurm_is_named_by_collect_and_the_others_are_kept() {
         assert!(out.join(label).join("trials.csv").exists());
     }
 }
+
+#[test]
+fn the_table_of_outcomes_in_memory_is_the_collected_one() {
+    // `figures` builds its sweep.csv from the outcomes it holds (plan_table), `run` and
+    // `collect` from the points' folders: the same bytes.
+    let dir = tmp("plan-table");
+    let p = write(
+        &dir,
+        "grid.toml",
+        &GRID.replace("trials = 300", "trials = 60"),
+    );
+    let local = dir.join("local");
+    local_sweep(&p, &local);
+    let scn = Scenario::load(&p).unwrap();
+    let (plan, runs) = scn.sweep_plan(&p).unwrap();
+    let outcomes: Vec<visuomotor::experiment::RunOutcome> = plan
+        .points
+        .iter()
+        .zip(&runs)
+        .map(|(pt, r)| {
+            let s = super::common::run(r, &dir.join("mem").join(&pt.label));
+            (pt.label.clone(), s, None)
+        })
+        .collect();
+    assert_eq!(
+        visuomotor::experiment::plan_table(&plan, &outcomes),
+        std::fs::read_to_string(local.join("sweep.csv")).unwrap()
+    );
+}
