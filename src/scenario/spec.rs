@@ -51,7 +51,8 @@ pub struct Scenario {
     pub hardware: crate::hardware::HardwareConfig,
     /// Timed events.
     pub events: Vec<Event>,
-    /// Several runs of this scenario with one parameter changed, or several seeds.
+    /// Several runs of this scenario: one key over its values, or a grid of keys (their
+    /// cartesian product), and/or several seeds (docs/scenarios.md, `[sweep]`).
     pub sweep: Option<Sweep>,
 }
 
