@@ -30,7 +30,7 @@
 //! | `observe.rs` | [`observe`]: what the cameras see where the arm is; [`lamp_at`] |
 //! | `rest.rs` | [`go_to_rest`] |
 //! | `stream.rs` | [`Stream`], [`stream_seed`]: the run's independent random streams |
-//! | `table.rs` | [`results_table`]: `sweep.csv` |
+//! | `table.rs` | [`results_table`], [`sweep_table`]: `sweep.csv` |
 //! | `error.rs` | [`ExperimentError`], [`PolicyError`], [`ObserveError`], [`DisturbanceError`] |
 //! | `output/` | [`output`]: the results files, the records, the moving averages, the summary |
 
@@ -62,4 +62,4 @@ pub use rig_factory::{build_rig, build_rig_with_model};
 pub use run::{RunControl, RunOutcome, run, run_with, run_with_oracle};
 pub use start_from::{StartFrom, StartFromError, start_from};
 pub use stream::{Stream, stream_seed};
-pub use table::results_table;
+pub use table::{SweepRow, plan_table, results_table, sweep_table};
