@@ -15,6 +15,10 @@
 //! reason.
 
 mod common;
+/// The differential test: a reference implementation of eqs. (2)-(21) side by side with the
+/// library's learners (issue 14).
+#[path = "regression/reference/mod.rs"]
+mod reference;
 
 use common::root;
 use std::path::Path;

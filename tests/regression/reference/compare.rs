@@ -1,0 +1,267 @@
+//! The library learner and the reference side by side: both get the same calls with the same
+//! data; every output and, after every learning step, every unit's `w`, `θ`, `A` are compared.
+
+use super::model::{Kind, Params, RefRecall, Reference, Sched, Scheme};
+use nalgebra::{Vector3, Vector4};
+use visuomotor::learn::{
+    self, ExtendedSomConfig, InitRanges, JacobianUpdate, LearnError, LearnOutcome, Learner,
+    LearnerConfig, LearnerState, NeuralGasConfig, OutputLearning, Recall, Schedule, TrialData,
+};
+
+/// Agreement required of every compared value: `|a - b| <= TOL · max(floor, |a|, |b|)`.
+pub const TOL: f64 = 1e-9;
+
+/// The floors of the relative measure. `w` (pixels) and the joint angles `θ` (rad): 1, the
+/// issue's `max(1, |a|, |b|)`. `A` (rad/pixel): 1e-3 rad/pixel, the order of the Jacobians'
+/// elements (the paper's initial range is ±2.7'/pixel = ±7.9e-4 rad/pixel), so that an `A`
+/// is held to 1e-9 of its own size and not to 1e-9 rad/pixel, which would be a millionth.
+pub const FLOOR_W: f64 = 1.0;
+pub const FLOOR_THETA: f64 = 1.0;
+pub const FLOOR_A: f64 = 1e-3;
+
+/// The largest relative deviation seen for each compared quantity.
+#[derive(Debug, Clone, Default)]
+pub struct Deviations {
+    pub coarse: f64,
+    pub fine: f64,
+    pub w: f64,
+    pub theta: f64,
+    pub a: f64,
+}
+
+impl std::fmt::Display for Deviations {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "coarse (16) {:.1e}, fine (18) {:.1e}, w {:.1e}, theta {:.1e}, A {:.1e}",
+            self.coarse, self.fine, self.w, self.theta, self.a
+        )
+    }
+}
+
+/// `|a - b| / max(floor, |a|, |b|)`; NaN counts as infinitely far.
+fn rel(a: f64, b: f64, floor: f64) -> f64 {
+    let d = (a - b).abs() / floor.max(a.abs()).max(b.abs());
+    if d.is_nan() { f64::INFINITY } else { d }
+}
+
+/// A library learner and the reference, driven together.
+pub struct Pair {
+    pub name: String,
+    pub lib: Box<dyn Learner>,
+    pub reference: Reference,
+    lib_recall: Option<Recall>,
+    ref_recall: Option<RefRecall>,
+    pub dev: Deviations,
+    /// Learning steps made, and how many of them skipped (9).
+    pub learned: usize,
+    pub skipped: usize,
+}
+
+fn sched(s: &Sched) -> Schedule {
+    match s.until {
+        Some(t) => Schedule::until(s.initial, s.fin, t),
+        None => Schedule::new(s.initial, s.fin),
+    }
+}
+
+/// The library configuration of the same parameters, with `cutoff = 0` (no truncation).
+pub fn library_config(p: &Params) -> LearnerConfig {
+    let init = InitRanges {
+        input_min: Some(p.input_box.0),
+        input_max: Some(p.input_box.1),
+        output_min: Some(p.output_box.0),
+        output_max: Some(p.output_box.1),
+        jacobian: p.jacobian,
+    };
+    let output_learning = match p.scheme {
+        Scheme::Collective => OutputLearning::Collective,
+        Scheme::Tight => OutputLearning::TightCooperation,
+    };
+    match p.kind {
+        Kind::NeuralGas { units } => LearnerConfig::NeuralGas(NeuralGasConfig {
+            units,
+            t_max: p.t_max,
+            eps: sched(&p.eps),
+            eps_prime: sched(&p.eps_prime),
+            lambda: sched(&p.width),
+            lambda_prime: sched(&p.width_prime),
+            lambda_mix: sched(&p.width_mix),
+            scale_lambda_with_n: false,
+            output_learning,
+            init,
+            min_dv_px: p.min_dv_px,
+            cutoff: 0.0,
+        }),
+        Kind::Som { lattice } => LearnerConfig::ExtendedSom(ExtendedSomConfig {
+            lattice,
+            t_max: p.t_max,
+            eps: sched(&p.eps),
+            eps_prime: sched(&p.eps_prime),
+            sigma: sched(&p.width),
+            sigma_prime: sched(&p.width_prime),
+            sigma_mix: sched(&p.width_mix),
+            output_learning,
+            init,
+            min_dv_px: p.min_dv_px,
+            cutoff: 0.0,
+        }),
+    }
+}
+
+fn arr4(v: &Vector4<f64>) -> [f64; 4] {
+    [v[0], v[1], v[2], v[3]]
+}
+
+fn arr3(v: &Vector3<f64>) -> [f64; 3] {
+    [v[0], v[1], v[2]]
+}
+
+impl Pair {
+    /// The library learner built from `config` (whose parameters must be those of `params`)
+    /// with `seed`, and the reference drawn with the same seed; their initial units must be
+    /// identical.
+    pub fn new(name: &str, params: Params, config: &LearnerConfig, seed: u64) -> Self {
+        let lib = learn::build(config, seed).unwrap();
+        let reference = Reference::new(params, seed);
+        let pair = Pair {
+            name: name.to_string(),
+            lib,
+            reference,
+            lib_recall: None,
+            ref_recall: None,
+            dev: Deviations::default(),
+            learned: 0,
+            skipped: 0,
+        };
+        let state = pair.lib.save_state();
+        assert_eq!(state.steps, 0);
+        for (i, (l, r)) in state.units.iter().zip(&pair.reference.units).enumerate() {
+            assert!(
+                l.w == r.w && l.theta == r.theta && l.a.as_slice() == r.a.as_flattened(),
+                "{name}: initial unit {i} differs from the documented draw: library {l:?}, \
+                 reference {r:?}"
+            );
+        }
+        pair
+    }
+
+    /// The relative deviation of one value; fails beyond [`TOL`]. `unit`: the unit (`None` for
+    /// a move's output), `comp`: the component (`A`: row-major, `4 r + c`).
+    fn check(
+        &self,
+        what: &str,
+        unit: Option<usize>,
+        comp: usize,
+        lib: f64,
+        reference: f64,
+        floor: f64,
+    ) -> f64 {
+        let d = rel(lib, reference, floor);
+        if d > TOL {
+            let at = unit.map_or(String::new(), |i| format!("unit {i}, "));
+            panic!(
+                "{}: {what} differs after {} learning steps ({at}component {comp}): library \
+                 {lib:e}, reference {reference:e}, relative deviation {d:.3e} > {TOL:e}",
+                self.name, self.reference.t,
+            );
+        }
+        d
+    }
+
+    /// Recall and coarse move (16): returns the library's `θ0_out` after comparing it.
+    pub fn coarse(&mut self, u: &Vector4<f64>) -> Result<Vector3<f64>, LearnError> {
+        let recall = self.lib.recall(u)?;
+        let theta0 = self.lib.coarse(&recall);
+        let rc = self.reference.recall(&arr4(u));
+        for r in 0..3 {
+            let d = self.check(
+                "coarse output (16)",
+                None,
+                r,
+                theta0[r],
+                rc.theta0[r],
+                FLOOR_THETA,
+            );
+            self.dev.coarse = self.dev.coarse.max(d);
+        }
+        self.lib_recall = Some(recall);
+        self.ref_recall = Some(rc);
+        Ok(theta0)
+    }
+
+    /// A fine move (18): returns the library's `θn` after comparing it.
+    pub fn fine(
+        &mut self,
+        theta_prev: &Vector3<f64>,
+        v: &Vector4<f64>,
+    ) -> Result<Vector3<f64>, LearnError> {
+        let (Some(recall), Some(rc)) = (&self.lib_recall, &self.ref_recall) else {
+            panic!("{}: fine move without a coarse one", self.name);
+        };
+        let theta = self.lib.fine(recall, theta_prev, v)?;
+        let want = self.reference.fine(rc, &arr3(theta_prev), &arr4(v));
+        for r in 0..3 {
+            let d = self.check("fine output (18)", None, r, theta[r], want[r], FLOOR_THETA);
+            self.dev.fine = self.dev.fine.max(d);
+        }
+        Ok(theta)
+    }
+
+    /// The learning step on both; then every unit compared.
+    pub fn learn(&mut self, trial: &TrialData) -> Result<LearnOutcome, LearnError> {
+        let recall = self.lib_recall.take().expect("learn after a coarse move");
+        let rc = self.ref_recall.take().expect("learn after a coarse move");
+        let t = self.reference.t;
+        let out = self.lib.learn(&recall, trial)?;
+        let want = self.reference.learn(
+            &rc,
+            &arr3(&trial.theta0),
+            &arr4(&trial.v0),
+            &arr3(&trial.theta1),
+            &arr4(&trial.v1),
+        );
+        let name = &self.name;
+        assert_eq!(out.step, t, "{name}: the step's parameters");
+        assert_eq!(self.lib.steps(), t + 1, "{name}: steps()");
+        assert_eq!(out.winner, want.winner, "{name}: winner at step {t}");
+        let applied = out.jacobian == JacobianUpdate::Applied;
+        assert_eq!(
+            applied, want.jacobian_applied,
+            "{name}: whether (9) applied at step {t} (|dv| = {})",
+            out.dv_norm
+        );
+        self.learned += 1;
+        self.skipped += usize::from(!applied);
+        self.compare_units(&self.lib.save_state());
+        Ok(out)
+    }
+
+    /// Drops the trial's recalls (a trial that failed before learning).
+    pub fn abandon(&mut self) {
+        self.lib_recall = None;
+        self.ref_recall = None;
+    }
+
+    fn compare_units(&mut self, state: &LearnerState) {
+        assert_eq!(state.steps, self.reference.t, "{}: saved steps", self.name);
+        assert_eq!(state.units.len(), self.reference.units.len());
+        let mut dev = self.dev.clone();
+        for (i, (l, r)) in state.units.iter().zip(&self.reference.units).enumerate() {
+            for c in 0..4 {
+                dev.w = dev
+                    .w
+                    .max(self.check("w", Some(i), c, l.w[c], r.w[c], FLOOR_W));
+            }
+            for c in 0..3 {
+                let d = self.check("theta", Some(i), c, l.theta[c], r.theta[c], FLOOR_THETA);
+                dev.theta = dev.theta.max(d);
+            }
+            for (k, &x) in l.a.iter().enumerate() {
+                let d = self.check("A", Some(i), k, x, r.a[k / 4][k % 4], FLOOR_A);
+                dev.a = dev.a.max(d);
+            }
+        }
+        self.dev = dev;
+    }
+}

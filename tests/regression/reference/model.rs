@@ -1,0 +1,421 @@
+//! The reference learner: Walter & Schulten (1993), eqs. (2)-(21), written from the paper alone
+//! in plain dense loops over every unit (no truncation, no running products, no partial sorts,
+//! no nalgebra), with the library's documented conventions where the paper leaves a choice:
+//!
+//! - ranking (2): by squared distance, ties to the lower unit index; SOM winner (11) likewise;
+//! - schedules: `p(t) = p_i (p_f / p_i)^(t / T)` for `t < T` (`T = until`, else `t_max`), `p_f`
+//!   from `T` on; `t` is the number of learning steps already made, taken at recall time;
+//! - `λ' = 0` / `σ' = 0` means the winner alone learns its output (independent learning);
+//! - (9) is skipped (no `A` changes, in both output schemes) when `‖Δv_01‖ < min_dv_px`;
+//! - eq. (10) with the **updated** `A`: per unit, `ΔA` (9) with the old `A`, `A += ε' g' ΔA`
+//!   (5), then `Δθ = θ0_out - θ - A_new (v0 - w_old)` (10), `θ += ε' g' Δθ` (4); then (3);
+//! - tight cooperation (20)-(21): the winner alone evaluates (9)-(10) in that order, giving
+//!   `A* = A_μ0 + ΔA_μ0` and `θ* = θ_μ0 + Δθ_μ0` (with `Δθ_μ0` from the winner's updated `A`);
+//!   every unit, the winner included, is pulled by `ε' g'(k)` toward them (for the winner this is
+//!   its own collective step);
+//! - the initial units: one `ChaCha8Rng` seeded with the learner's seed, unit by unit in index
+//!   order, `w` (4 draws), `θ` (3), `A` (12, row by row), each `lo + (hi - lo) r`, `r` uniform
+//!   in `[0, 1)`.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// One parameter's schedule: `initial`, `final`, and `until` (`None`: the learner's `t_max`).
+#[derive(Debug, Clone, Copy)]
+pub struct Sched {
+    pub initial: f64,
+    pub fin: f64,
+    pub until: Option<u64>,
+}
+
+impl Sched {
+    pub const fn new(initial: f64, fin: f64) -> Self {
+        Sched {
+            initial,
+            fin,
+            until: None,
+        }
+    }
+    pub const fn until(initial: f64, fin: f64, until: u64) -> Self {
+        Sched {
+            initial,
+            fin,
+            until: Some(until),
+        }
+    }
+    pub const fn constant(v: f64) -> Self {
+        Sched::new(v, v)
+    }
+
+    /// `p(t)` of section IV-A-1, held at `p_f` from `T` on.
+    pub fn at(&self, t: u64, t_max: u64) -> f64 {
+        let end = self.until.unwrap_or(t_max);
+        if t >= end || self.initial == self.fin {
+            return self.fin;
+        }
+        // p_i (p_f/p_i)^(t/T), written as exp((t/T) ln(p_f/p_i)).
+        let x = t as f64 / end as f64;
+        self.initial * (x * (self.fin / self.initial).ln()).exp()
+    }
+}
+
+/// Neural gas or extended SOM (lattice `[n_x, n_y, n_z]`, index `i + n_x (j + n_y l)`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    NeuralGas { units: usize },
+    Som { lattice: [usize; 3] },
+}
+
+/// Collective (section II-A) or tight cooperation (section V).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Scheme {
+    Collective,
+    Tight,
+}
+
+/// Everything the reference needs, in its own terms.
+#[derive(Debug, Clone)]
+pub struct Params {
+    pub kind: Kind,
+    pub scheme: Scheme,
+    pub t_max: u64,
+    pub eps: Sched,
+    pub eps_prime: Sched,
+    /// `λ` (neural gas) or `σ` (SOM).
+    pub width: Sched,
+    /// `λ'` or `σ'`.
+    pub width_prime: Sched,
+    /// `λ_mix` or `σ_mix`.
+    pub width_mix: Sched,
+    pub min_dv_px: f64,
+    pub input_box: ([f64; 4], [f64; 4]),
+    pub output_box: ([f64; 3], [f64; 3]),
+    pub jacobian: f64,
+}
+
+impl Params {
+    pub fn units(&self) -> usize {
+        match self.kind {
+            Kind::NeuralGas { units } => units,
+            Kind::Som { lattice } => lattice.iter().product(),
+        }
+    }
+}
+
+/// One local linear map (1): `θ(u) = θ + A (u - w)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefUnit {
+    pub w: [f64; 4],
+    pub theta: [f64; 3],
+    pub a: [[f64; 4]; 3],
+}
+
+/// The reference's answer to one target: for every unit, its neighbourhood weights at the
+/// recall's step (`g(k)`, `g'(k)`, `g_mix(k)` of its rank, or `h`, `h'`, `h_mix` of its
+/// lattice distance), the winner, and the coarse output (16).
+#[derive(Debug, Clone)]
+pub struct RefRecall {
+    pub t: u64,
+    pub u: [f64; 4],
+    pub winner: usize,
+    pub g: Vec<f64>,
+    pub g_prime: Vec<f64>,
+    pub g_mix: Vec<f64>,
+    pub theta0: [f64; 3],
+}
+
+/// What a reference learning step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefOutcome {
+    pub winner: usize,
+    /// False when `‖Δv_01‖ < min_dv_px` skipped (9).
+    pub jacobian_applied: bool,
+}
+
+#[derive(Debug, Clone)]
+pub struct Reference {
+    pub params: Params,
+    pub t: u64,
+    pub units: Vec<RefUnit>,
+}
+
+/// `exp(-k/λ)`, eq. (6) / (17); `λ = 0`: 1 at `k = 0`, else 0.
+fn rank_gauss(k: usize, lambda: f64) -> f64 {
+    if lambda == 0.0 {
+        if k == 0 { 1.0 } else { 0.0 }
+    } else {
+        (-(k as f64) / lambda).exp()
+    }
+}
+
+/// `exp(-d²/(2σ²))`, eq. (15) and `h_mix` of section II-B; `σ = 0`: 1 at `d² = 0`, else 0.
+fn lattice_gauss(d2: usize, sigma: f64) -> f64 {
+    if sigma == 0.0 {
+        if d2 == 0 { 1.0 } else { 0.0 }
+    } else {
+        (-(d2 as f64) / (2.0 * sigma * sigma)).exp()
+    }
+}
+
+impl Reference {
+    /// The initial units drawn as documented (module docs), at step 0.
+    pub fn new(params: Params, seed: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut draw = |lo: f64, hi: f64| lo + (hi - lo) * rng.random::<f64>();
+        let (ilo, ihi) = params.input_box;
+        let (olo, ohi) = params.output_box;
+        let j = params.jacobian;
+        let mut units = Vec::with_capacity(params.units());
+        for _ in 0..params.units() {
+            let mut u = RefUnit {
+                w: [0.0; 4],
+                theta: [0.0; 3],
+                a: [[0.0; 4]; 3],
+            };
+            for i in 0..4 {
+                u.w[i] = draw(ilo[i], ihi[i]);
+            }
+            for i in 0..3 {
+                u.theta[i] = draw(olo[i], ohi[i]);
+            }
+            for r in 0..3 {
+                for c in 0..4 {
+                    u.a[r][c] = draw(-j, j);
+                }
+            }
+            units.push(u);
+        }
+        Reference {
+            params,
+            t: 0,
+            units,
+        }
+    }
+
+    /// `(ε, ε', width, width', width_mix)` at step `t`.
+    pub fn schedule(&self, t: u64) -> [f64; 5] {
+        let p = &self.params;
+        let tm = p.t_max;
+        [
+            p.eps.at(t, tm),
+            p.eps_prime.at(t, tm),
+            p.width.at(t, tm),
+            p.width_prime.at(t, tm),
+            p.width_mix.at(t, tm),
+        ]
+    }
+
+    fn dist2(w: &[f64; 4], u: &[f64; 4]) -> f64 {
+        let mut s = 0.0;
+        for i in 0..4 {
+            s += (w[i] - u[i]) * (w[i] - u[i]);
+        }
+        s
+    }
+
+    /// Ranking (2) or winner (11), the weights of every unit, and the coarse output (16)-(17).
+    pub fn recall(&self, u: &[f64; 4]) -> RefRecall {
+        let n = self.units.len();
+        let [_, _, width, width_prime, width_mix] = self.schedule(self.t);
+        let d2: Vec<f64> = self.units.iter().map(|x| Self::dist2(&x.w, u)).collect();
+        let (mut g, mut g_prime, mut g_mix) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let winner;
+        match self.params.kind {
+            Kind::NeuralGas { .. } => {
+                // (2): all units by increasing distance, ties to the lower index.
+                let mut order: Vec<usize> = (0..n).collect();
+                order.sort_by(|&i, &j| d2[i].total_cmp(&d2[j]).then(i.cmp(&j)));
+                winner = order[0];
+                for (k, &i) in order.iter().enumerate() {
+                    g[i] = rank_gauss(k, width);
+                    g_prime[i] = rank_gauss(k, width_prime);
+                    g_mix[i] = rank_gauss(k, width_mix);
+                }
+            }
+            Kind::Som { lattice } => {
+                // (11): the first unit of smallest distance.
+                let mut s = 0;
+                for i in 1..n {
+                    if d2[i] < d2[s] {
+                        s = i;
+                    }
+                }
+                winner = s;
+                let pos = |i: usize| {
+                    [
+                        i % lattice[0],
+                        (i / lattice[0]) % lattice[1],
+                        i / (lattice[0] * lattice[1]),
+                    ]
+                };
+                let ps = pos(s);
+                for i in 0..n {
+                    let pr = pos(i);
+                    let mut m = 0;
+                    for a in 0..3 {
+                        let d = pr[a].abs_diff(ps[a]);
+                        m += d * d;
+                    }
+                    g[i] = lattice_gauss(m, width);
+                    g_prime[i] = lattice_gauss(m, width_prime);
+                    g_mix[i] = lattice_gauss(m, width_mix);
+                }
+            }
+        }
+        // (16)-(17): θ0_out = s⁻¹ Σ g_mix (θ + A (u - w)), s = Σ g_mix.
+        let mut s = 0.0;
+        let mut sum = [0.0; 3];
+        for (i, x) in self.units.iter().enumerate() {
+            s += g_mix[i];
+            for r in 0..3 {
+                let mut y = x.theta[r];
+                for c in 0..4 {
+                    y += x.a[r][c] * (u[c] - x.w[c]);
+                }
+                sum[r] += g_mix[i] * y;
+            }
+        }
+        let theta0 = [sum[0] / s, sum[1] / s, sum[2] / s];
+        RefRecall {
+            t: self.t,
+            u: *u,
+            winner,
+            g,
+            g_prime,
+            g_mix,
+            theta0,
+        }
+    }
+
+    /// The fine move (18): `θn = θ(n-1) + s⁻¹ Σ g_mix A (u_target - v_n)`.
+    pub fn fine(&self, rc: &RefRecall, theta_prev: &[f64; 3], v: &[f64; 4]) -> [f64; 3] {
+        assert_eq!(rc.t, self.t, "reference: fine move with a stale recall");
+        let mut s = 0.0;
+        let mut sum = [0.0; 3];
+        for (i, x) in self.units.iter().enumerate() {
+            s += rc.g_mix[i];
+            for r in 0..3 {
+                for c in 0..4 {
+                    sum[r] += rc.g_mix[i] * x.a[r][c] * (rc.u[c] - v[c]);
+                }
+            }
+        }
+        [
+            theta_prev[0] + sum[0] / s,
+            theta_prev[1] + sum[1] / s,
+            theta_prev[2] + sum[2] / s,
+        ]
+    }
+
+    /// One learning step, (3)-(10) or (20)-(21) with (3), from `θ0, v0, θ1, v1` (8).
+    pub fn learn(
+        &mut self,
+        rc: &RefRecall,
+        th0: &[f64; 3],
+        v0: &[f64; 4],
+        th1: &[f64; 3],
+        v1: &[f64; 4],
+    ) -> RefOutcome {
+        assert_eq!(rc.t, self.t, "reference: learning step with a stale recall");
+        let [eps, eps_prime, ..] = self.schedule(self.t);
+        // (8)
+        let mut dv = [0.0; 4];
+        let mut dv2 = 0.0;
+        for c in 0..4 {
+            dv[c] = v1[c] - v0[c];
+            dv2 += dv[c] * dv[c];
+        }
+        let dth = [th1[0] - th0[0], th1[1] - th0[1], th1[2] - th0[2]];
+        let applied = dv2.sqrt() >= self.params.min_dv_px;
+        // (9): ΔA = ‖Δv‖⁻² (Δθ - A Δv) Δvᵀ for the matrix `a`.
+        let delta_a = |a: &[[f64; 4]; 3]| {
+            let mut d = [[0.0; 4]; 3];
+            for r in 0..3 {
+                let mut e = dth[r];
+                for c in 0..4 {
+                    e -= a[r][c] * dv[c];
+                }
+                for c in 0..4 {
+                    d[r][c] = e * dv[c] / dv2;
+                }
+            }
+            d
+        };
+        // (10): Δθ = θ0_out - θ - A (v0 - w).
+        let delta_theta = |x: &RefUnit| {
+            let mut d = [0.0; 3];
+            for r in 0..3 {
+                d[r] = th0[r] - x.theta[r];
+                for c in 0..4 {
+                    d[r] -= x.a[r][c] * (v0[c] - x.w[c]);
+                }
+            }
+            d
+        };
+        match self.params.scheme {
+            Scheme::Collective => {
+                for (i, x) in self.units.iter_mut().enumerate() {
+                    let rate = eps_prime * rc.g_prime[i];
+                    if applied {
+                        let d = delta_a(&x.a);
+                        for r in 0..3 {
+                            for c in 0..4 {
+                                x.a[r][c] += rate * d[r][c]; // (5)
+                            }
+                        }
+                    }
+                    let d = delta_theta(x);
+                    for r in 0..3 {
+                        x.theta[r] += rate * d[r]; // (4)
+                    }
+                }
+            }
+            Scheme::Tight => {
+                // (20): the goal from the winner alone (its g'(0) = 1).
+                let mut win = self.units[rc.winner];
+                let mut a_star = win.a;
+                if applied {
+                    let d = delta_a(&win.a);
+                    for r in 0..3 {
+                        for c in 0..4 {
+                            a_star[r][c] = win.a[r][c] + d[r][c];
+                            win.a[r][c] += eps_prime * d[r][c];
+                        }
+                    }
+                }
+                let d = delta_theta(&win);
+                let theta_star = [
+                    win.theta[0] + d[0],
+                    win.theta[1] + d[1],
+                    win.theta[2] + d[2],
+                ];
+                // (21) with (4)-(5): every unit pulled toward (A*, θ*).
+                for (i, x) in self.units.iter_mut().enumerate() {
+                    let rate = eps_prime * rc.g_prime[i];
+                    if applied {
+                        for r in 0..3 {
+                            for c in 0..4 {
+                                x.a[r][c] += rate * (a_star[r][c] - x.a[r][c]);
+                            }
+                        }
+                    }
+                    for r in 0..3 {
+                        x.theta[r] += rate * (theta_star[r] - x.theta[r]);
+                    }
+                }
+            }
+        }
+        // (3) / (12): w += ε g (u - w).
+        for (i, x) in self.units.iter_mut().enumerate() {
+            let rate = eps * rc.g[i];
+            for c in 0..4 {
+                x.w[c] += rate * (rc.u[c] - x.w[c]);
+            }
+        }
+        self.t += 1;
+        RefOutcome {
+            winner: rc.winner,
+            jacobian_applied: applied,
+        }
+    }
+}
