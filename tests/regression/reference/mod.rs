@@ -17,10 +17,41 @@
 //!
 //! # What it catches
 //!
-//! Each alteration below was made alone in `src/learn`, the tests run and the alteration
-//! reverted (MUTATIONS); the unaltered library passes.
+//! Each alteration below was made alone in `src/learn` (line numbers at commit e109a05), the
+//! tests of this module run (`cargo test --release --test regression reference_`) and the
+//! alteration reverted; the unaltered library passes. "All 8" are the eight side-by-side tests
+//! (six synthetic, two PUMA); "tight 3" the three tight-cooperation ones. The message is the
+//! first failure of the synthetic collective case (the neural gas; the SOM for (15)), or of the
+//! synthetic tight-cooperation neural gas for (20)-(21).
 //!
-//! MUTATIONS
+//! | eq. | where | alteration | fails | first failure |
+//! |---|---|---|---|---|
+//! | (3) | `unit.rs:129` | `*w += (u - *w) * c` → `-=` | all 8 | `w` after 1 step, rel. dev. 1.7e-1 |
+//! | (4) | `unit.rs:110` | `*theta += dtheta * c` → `-=` | all 8 | `theta` after 1 step, 4.2e-3 |
+//! | (5) | `unit.rs:104` | `*a += err * dvᵀ` → `-=` | all 8 | `A` after 1 step, 3.3e-2 |
+//! | (9) | `unit.rs:103` | `- A Δv` dropped from `err` | all 8 | `theta` after 1 step, 1.3e-5 |
+//! | (9) skip | `unit.rs:209` | `‖Δv‖ >= min_dv_px` → `>= 0.5 min_dv_px` | all 8 | "whether (9) applied at step 696" |
+//! | (10) | `unit.rs:109` | `θ0 - θ - A(v0 - w)` → `+ A(v0 - w)` | all 8 | `theta` after 1 step, 6.2e-3 |
+//! | (10) | `unit.rs:105` | old `A` instead of the updated one (`a_x += ...` dropped) | all 8 | `theta` after 1 step, 3.1e-5 |
+//! | (16) | `unit.rs:245` | `A (u - w)` dropped from the sum | all 8 | coarse output (16) at step 0, 1.1e-3 |
+//! | (17) | `unit.rs:252` | `1 / s` → `1 / (s + 1)` | all 8 | coarse output (16) at step 0, 8.3e-3 |
+//! | (18) | `learner.rs:174` | `θ + Ā (u - v)` → `θ - Ā (u - v)` | all 8 | fine output (18) at step 0, 2.0e-1 |
+//! | (20) | `unit.rs:142` | `A* = A_μ0 + ΔA` → `ΔA` (term dropped) | tight 3 | `A` after 1 step, 5.7e-5 |
+//! | (20) | `unit.rs:152` | `θ* = θ_μ0 + Δθ` → `θ_μ0 - Δθ` | tight 3 | `theta` after 1 step, 4.4e-5 |
+//! | (21) | `unit.rs:119` | `A += c (A* - A)` → `-=` | tight 3 | `A` after 1 step, 2.4e-4 |
+//! | (21) | `unit.rs:122` | `θ += c (θ* - θ)` → `θ += c θ*` | tight 3 | `theta` after 1 step, 4.5e-6 |
+//! | (6) | `weights.rs:59` | `q = exp(-1/λ)` → `exp(-2/λ)` | 4 neural gas | coarse output (16) at step 0, 3.6e-3 |
+//! | (15) | `weights.rs:117` | `exp(-1/(2σ²))` → `exp(-1/σ²)` | 4 SOM | coarse output (16) at step 0, 7.9e-2 |
+//! | sched. | `schedule.rs:59` | `until` ignored | 6 (not the two independent) | `theta` after 2 steps, 2.8e-5 |
+//! | sched. | `schedule.rs:60` | final value not held from `T` on | all 8 | `theta` after 1002 steps, 2.1e-6 |
+//!
+//! The same mistakes in the wiring of the parameters (two schedules swapped, collective and
+//! tight swapped, another `t_max`) are caught within one step: `reference_sees_swapped_parameters`
+//! checks that permanently.
+//!
+//! Measured (unaltered library): the largest relative deviation of any value in any case is
+//! 5.3e-15 (`A`, synthetic neural gas, tight cooperation); all nine tests take about 7 s in
+//! release.
 
 mod compare;
 mod kinematic;
