@@ -42,6 +42,8 @@
 //! | (21) | `unit.rs:122` | `θ += c (θ* - θ)` → `θ += c θ*` | tight 3 | `theta` after 1 step, 4.5e-6 |
 //! | (6) | `weights.rs:59` | `q = exp(-1/λ)` → `exp(-2/λ)` | 4 neural gas | coarse output (16) at step 0, 3.6e-3 |
 //! | (15) | `weights.rs:117` | `exp(-1/(2σ²))` → `exp(-1/σ²)` | 4 SOM | coarse output (16) at step 0, 7.9e-2 |
+//! | (2) ties | `rank.rs:56` | ties re-sorted to the higher index | the ties test | coarse output (16) at step 0, 2.8e-1 |
+//! | (11) ties | `som.rs:174` | `d2 < best` → `d2 <= best` (ties to the higher index) | the ties test | coarse output (16) at step 0, 8.3e-2 |
 //! | sched. | `schedule.rs:59` | `until` ignored | 6 (not the two independent) | `theta` after 2 steps, 2.8e-5 |
 //! | sched. | `schedule.rs:60` | final value not held from `T` on | all 8 | `theta` after 1002 steps, 2.1e-6 |
 //!
@@ -50,7 +52,7 @@
 //! checks that permanently.
 //!
 //! Measured (unaltered library): the largest relative deviation of any value in any case is
-//! 5.3e-15 (`A`, synthetic neural gas, tight cooperation); all nine tests take about 7 s in
+//! 5.3e-15 (`A`, synthetic neural gas, tight cooperation); all ten tests take about 6 s in
 //! release.
 
 mod compare;
@@ -154,5 +156,25 @@ fn reference_sees_swapped_parameters() {
                 base.kind
             );
         }
+    }
+}
+
+/// Ties in the ranking (2) and the winner (11) go to the lower index: all reference vectors
+/// start at one point, so that at the first step every distance ties exactly.
+///
+/// The SOM is compared for that first step only: after it, the units at one lattice distance
+/// from the winner hold equal `w` in exact arithmetic, but the library forms `h_rs` as a product
+/// of per-axis factors whose order depends on the direction, so such `w` may differ in the last
+/// bit, and the next winner among them is decided by that rounding (measured: the reference and
+/// the library then pick different winners at step 1). The neural gas has no such ties after
+/// the first step (every rank has its own `g(k)`) and runs 50 trials.
+#[test]
+fn reference_ties_go_to_the_lower_index() {
+    let point = ([200.0, 240.0, 300.0, 240.0], [200.0, 240.0, 300.0, 240.0]);
+    let ng = synthetic::neural_gas(Scheme::Collective, Sched::until(25.0, 1.2, 1000), point);
+    assert_eq!(synthetic::run("neural gas, ties", ng, 41, 50).learned, 50);
+    for scheme in [Scheme::Collective, Scheme::Tight] {
+        let som = synthetic::som(scheme, Sched::until(2.0, 0.5, 1000), point);
+        assert_eq!(synthetic::run("SOM, ties", som, 41, 1).learned, 1);
     }
 }

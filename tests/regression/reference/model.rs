@@ -17,6 +17,9 @@
 //!   order, `w` (4 draws), `θ` (3), `A` (12, row by row), each `lo + (hi - lo) r`, `r` uniform
 //!   in `[0, 1)`.
 
+// The loops run over the equations' subscripts on purpose (`A[r][c]`, `u[c]`, `θ[r]`).
+#![allow(clippy::needless_range_loop)]
+
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
