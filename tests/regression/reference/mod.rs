@@ -52,7 +52,7 @@
 //! checks that permanently.
 //!
 //! Measured (unaltered library): the largest relative deviation of any value in any case is
-//! 5.3e-15 (`A`, synthetic neural gas, tight cooperation); all ten tests take about 6 s in
+//! 5.3e-15 (`A`, synthetic neural gas, tight cooperation); all ten tests take about 5 s in
 //! release.
 
 mod compare;
