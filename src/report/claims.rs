@@ -25,31 +25,35 @@ pub fn claims(runs: &Runs) -> Result<Claims, ReportError> {
     let som = runs.trials("fig10-extended-som")?;
     let ng_s = runs.summary("fig7-neural-gas")?;
     let som_s = runs.summary("fig10-extended-som")?;
-    let t_pre = ng_s
-        .events
-        .first()
-        .map(|e| e.trial - 1)
-        .unwrap_or(ng.rows.len());
+    // Each run's own last trial before its first event: on the learning-step clock the
+    // elongation happens at a different trial in each run.
+    let pre = |s: &RunSummary, t: &Trials| {
+        s.events
+            .first()
+            .map(|e| e.trial - 1)
+            .unwrap_or(t.rows.len())
+    };
+    let (t_ng, t_som) = (pre(&ng_s, &ng), pre(&som_s, &som));
     c.rows.push(error_claim(
         runs,
         "fig7-neural-gas",
         "Neural gas",
         &ng,
-        t_pre,
+        t_ng,
     ));
     c.rows.push(error_claim(
         runs,
         "fig10-extended-som",
         "Extended SOM",
         &som,
-        t_pre,
+        t_som,
     ));
     c.rows.push(readaptation_claim(&ng_s, &som_s));
     let col = runs.trials("fig8-collective")?;
     let ind = runs.trials("fig8-independent")?;
     c.rows.push(independent_claim(&col, &ind));
     c.rows.push(units_claim(&runs.by_units("fig9-units")?));
-    c.rows.push(equivalence_claim(&ng, &som, t_pre));
+    c.rows.push(equivalence_claim(&ng, &som, (t_ng, t_som)));
     Ok(c)
 }
 
@@ -72,7 +76,7 @@ fn error_claim(
         })
         .unwrap_or_default();
     (
-        format!("{learner}, error after 1 fine move at trial {t_pre}"),
+        format!("{learner}, error after 1 fine move at trial {t_pre} (before the elongation)"),
         "1.3 mm".into(),
         format!(
             "{}{}; oracle {}",
@@ -153,9 +157,13 @@ fn units_claim(by_n: &[(f64, RunSummary)]) -> (String, String, String) {
     )
 }
 
-/// The SOM's error after one fine move at `t_pre` over the neural gas's.
-fn equivalence_claim(ng: &Trials, som: &Trials, t_pre: usize) -> (String, String, String) {
-    let ratio = match (som.average_at(1, t_pre), ng.average_at(1, t_pre)) {
+/// The SOM's error after one fine move just before its elongation over the neural gas's.
+fn equivalence_claim(
+    ng: &Trials,
+    som: &Trials,
+    (t_ng, t_som): (usize, usize),
+) -> (String, String, String) {
+    let ratio = match (som.average_at(1, t_som), ng.average_at(1, t_ng)) {
         (Some(a), Some(b)) => format!("SOM / neural gas = {:.2}", a / b),
         _ => "n/a".into(),
     };
