@@ -204,7 +204,14 @@ fn an_interrupted_run_leaves_valid_files_for_the_trials_done() {
 
 #[test]
 fn ctrl_c_stops_the_cli_with_readable_rows() {
-    let dir = tmp("sigint");
+    // SIGTERM (Slurm's time limit, scancel) is handled like Ctrl-C.
+    for signal in ["-INT", "-TERM"] {
+        stops_on(signal);
+    }
+}
+
+fn stops_on(signal: &str) {
+    let dir = tmp(&format!("sig{signal}"));
     let p = dir.join("long.toml");
     std::fs::write(
         &p,
@@ -232,11 +239,11 @@ fn ctrl_c_stops_the_cli_with_readable_rows() {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([signal, &child.id().to_string()])
         .status()
         .unwrap();
     let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(2), "interrupted runs exit with 2");
+    assert_eq!(status.code(), Some(2), "{signal}: interrupted runs exit with 2");
     let t = Trials::read(&csv).unwrap();
     assert!(t.rows.len() >= 5 && t.rows.len() < 4000);
     for (i, r) in t.rows.iter().enumerate() {
@@ -248,6 +255,7 @@ fn ctrl_c_stops_the_cli_with_readable_rows() {
         summary["trials_done"].as_u64().unwrap() as usize,
         t.rows.len()
     );
+    assert_eq!(summary["interrupted"], true, "{signal}");
 }
 
 #[test]

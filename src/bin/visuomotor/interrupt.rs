@@ -1,5 +1,7 @@
 //! Ctrl-C during a run: the first one asks the run to stop after the current trial (the files
 //! it wrote stay valid and the command exits with 2), the second one quits at once with 130.
+//! SIGTERM (what Slurm sends at a time limit or on `scancel`) and SIGHUP do the same (ctrlc's
+//! `termination` feature).
 
 use crate::progress::Display;
 use std::sync::atomic::{AtomicBool, Ordering};
