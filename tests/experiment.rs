@@ -243,7 +243,11 @@ fn stops_on(signal: &str) {
         .status()
         .unwrap();
     let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(2), "{signal}: interrupted runs exit with 2");
+    assert_eq!(
+        status.code(),
+        Some(2),
+        "{signal}: interrupted runs exit with 2"
+    );
     let t = Trials::read(&csv).unwrap();
     assert!(t.rows.len() >= 5 && t.rows.len() < 4000);
     for (i, r) in t.rows.iter().enumerate() {

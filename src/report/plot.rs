@@ -99,6 +99,22 @@ fn ranges(p: &Plot) -> ((f64, f64), (f64, f64)) {
     (xr, yr)
 }
 
+/// The 1-2-5 values of each decade between `lo` and `hi` (`lo > 0`), for a log axis's labels.
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mut ticks = Vec::new();
+    let mut decade = 10f64.powf(lo.log10().floor());
+    while decade <= hi && ticks.len() < 60 {
+        for m in [1.0, 2.0, 5.0] {
+            let v = m * decade;
+            if v >= lo && v <= hi {
+                ticks.push(v);
+            }
+        }
+        decade *= 10.0;
+    }
+    ticks
+}
+
 /// A plotters error, for the plot written to `path`.
 fn plot_error(path: &Path, e: impl Display) -> ReportError {
     ReportError::Plot {
@@ -195,7 +211,17 @@ where
 {
     let ((x0, x1), (y0, y1)) = ranges(p);
     if p.log_y {
-        draw_chart!(area, p, path, x0..x1, (y0..y1).log_scale());
+        // plotters labels a log axis from the first power of ten inside it: Fig. 9, from 1.1
+        // to 60 mm, had labels only from 10 mm up, where no fine-move curve lies. Give it
+        // 1-2-5 ticks over the whole range instead.
+        let ticks = log_ticks(y0, y1);
+        draw_chart!(
+            area,
+            p,
+            path,
+            x0..x1,
+            (y0..y1).log_scale().with_key_points(ticks)
+        );
     } else if p.flip_y {
         draw_chart!(area, p, path, x0..x1, y1..y0);
     } else {
