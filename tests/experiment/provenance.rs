@@ -21,7 +21,13 @@ fn a_run_folder_names_its_build_command_host_and_times() {
         "{commit}"
     );
     assert!(["true", "false", "unknown"].contains(&p["git_dirty"].as_str().unwrap()));
-    assert_eq!(p["build_profile"], "release");
+    // cargo's PROFILE for the build script: "release" for --release, "debug" otherwise.
+    let profile = if cfg!(debug_assertions) {
+        "debug"
+    } else {
+        "release"
+    };
+    assert_eq!(p["build_profile"], profile);
     assert!(!p["command_line"].as_array().unwrap().is_empty());
     assert!(p["host_cores"].as_u64().unwrap() >= 1);
     let (start, end) = (
