@@ -498,7 +498,10 @@ fn a_policy_of_ones_own_runs_through_the_same_loop() {
         .lines()
         .filter(|l| l.contains(",coarse_output_invalid,"))
     {
-        assert!(row.ends_with(",this policy has no idea,2"), "{row}");
+        assert!(
+            row.ends_with(",this policy has no idea,0,as_commanded,2"),
+            "{row}"
+        );
     }
     // No learner, no learner state.
     assert!(!out.join("learner_state.json").exists());

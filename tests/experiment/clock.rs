@@ -31,12 +31,13 @@ fn events_on_the_step_clock_happen_after_that_many_learning_steps() {
         experiment::run_with_oracle(&scn, &out, RunControl::new(&stop), Vec::new()).unwrap();
     let t = Trials::read(&out.join("trials.csv")).unwrap();
     let text = std::fs::read_to_string(out.join("trials.csv")).unwrap();
-    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    // Counted from the end of the row: `detail`, before it, is free text that may hold commas.
+    let header: Vec<&str> = text.lines().next().unwrap().rsplit(',').collect();
     let col = header.iter().position(|h| *h == "learning_step").unwrap();
     let steps: Vec<usize> = text
         .lines()
         .skip(1)
-        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+        .map(|l| l.rsplit(',').nth(col).unwrap().parse().unwrap())
         .collect();
     // From 0; +1 after every trial that learned; a failed trial carries the next one's value.
     assert_eq!(steps[0], 0);

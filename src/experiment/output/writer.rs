@@ -84,12 +84,12 @@ impl ResultsWriter {
         write_atomic(&scenario_toml, scn.to_toml().as_bytes()).map_err(io_error(&scenario_toml))?;
         let csv_path = dir.join("trials.csv");
         let mut csv = File::create(&csv_path).map_err(io_error(&csv_path))?;
-        let mut header = String::from("trial,learning_step,status,executed,coarse_mm");
+        let mut header = String::from("trial,status,coarse_mm");
         for n in 1..=scn.fine_moves {
             header += &format!(",fine{n}_mm");
         }
         header += ",target_x_m,target_y_m,target_z_m,u1,u2,u3,u4,dv_px,jacobian_skipped,note,detail,\
-             schema_version\n";
+             learning_step,executed,schema_version\n";
         csv.write_all(header.as_bytes())
             .and_then(|()| csv.flush())
             .map_err(io_error(&csv_path))?;
@@ -122,11 +122,9 @@ impl ResultsWriter {
     /// Append one trial's row (one write of a whole line, then flush).
     pub fn trial(&mut self, rec: &TrialRecord, _avg: &Averages) -> Result<(), ExperimentError> {
         let mut row = format!(
-            "{},{},{},{},{}",
+            "{},{},{}",
             rec.trial,
-            rec.learning_step,
             csv_field(&rec.status),
-            rec.executed.as_str(),
             opt(rec.coarse_mm)
         );
         for n in 0..self.fine_moves {
@@ -141,11 +139,13 @@ impl ResultsWriter {
             None => row += ",,,,",
         }
         row += &format!(
-            ",{},{},{},{},{TRIALS_SCHEMA_VERSION}\n",
+            ",{},{},{},{},{},{},{TRIALS_SCHEMA_VERSION}\n",
             opt(rec.dv_px),
             rec.jacobian_skipped as u8,
             csv_field(rec.note.as_deref().unwrap_or("")),
-            csv_field(&rec.detail)
+            csv_field(&rec.detail),
+            rec.learning_step,
+            rec.executed.as_str()
         );
         self.csv
             .write_all(row.as_bytes())
