@@ -235,6 +235,36 @@ pub struct DetectorConfig {
     /// A reflex, which stays as bright with the lamp off, is so masked instead of making the
     /// detection fail. Default false (the paper's detector reports the failure).
     pub mask_reflexes: bool,
+    /// Where the lamp is put in the image: `"rectangle"` (the paper's, default) or
+    /// `"centroid"` (beyond the paper, as its section V proposes). See [`DetectionMethod`].
+    pub method: DetectionMethod,
+    /// `"centroid"` only: the lamp's pixel set is the 8-connected set around the brightest set
+    /// of the pixels brighter than `background + centroid_level * (peak - background)`
+    /// (`background` the median of a ring of pixels around the brightest set, `peak` the
+    /// brightest level). Default 0.3: the level must stay above the arm's image behind the
+    /// lamp (`noise.arm_contrast` 40 gray levels, 0.18 of a saturated peak over the background,
+    /// more of a dimmed one), or the set runs into the arm; docs/detector.md has the spread
+    /// against the exact projection for levels 0.15-0.7, with the lamp as it is and dimmed.
+    pub centroid_level: f64,
+    /// `"centroid"` only: smallest accepted size of the lamp's pixel set. Default 3.
+    pub centroid_min_set_size: usize,
+    /// `"centroid"` only: largest accepted size of the lamp's pixel set. Default 120.
+    pub centroid_max_set_size: usize,
+}
+
+/// Where the detector puts the lamp in the image.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DetectionMethod {
+    /// The paper's (section III-B): the centre of the rectangle enclosing the maximally bright
+    /// pixels, on the 0.5-pixel grid.
+    #[default]
+    Rectangle,
+    /// Beyond the paper (its section V: "the image processing resolution" limits the
+    /// precision): the grey-value centroid of the lamp's pixel set after background
+    /// subtraction, a sub-pixel position. The consistency tests apply to that set, the on/off
+    /// test to the brightest set as in the paper; a lamp that no longer saturates is found.
+    Centroid,
 }
 
 impl Default for DetectorConfig {
@@ -247,6 +277,10 @@ impl Default for DetectorConfig {
             dubious_below: 255,
             always_check_on_off: false,
             mask_reflexes: false,
+            method: DetectionMethod::Rectangle,
+            centroid_level: 0.3,
+            centroid_min_set_size: 3,
+            centroid_max_set_size: 120,
         }
     }
 }
@@ -268,6 +302,30 @@ impl DetectorConfig {
             ));
         }
         in_range("min_covering", self.min_covering, 0.0, 1.0)?;
+        if !(self.centroid_level.is_finite()
+            && self.centroid_level > 0.0
+            && self.centroid_level < 1.0)
+        {
+            return Err(ConfigError::new(
+                "centroid_level",
+                format!("must be in (0, 1) (got {})", self.centroid_level),
+            ));
+        }
+        if self.centroid_min_set_size == 0 {
+            return Err(ConfigError::new(
+                "centroid_min_set_size",
+                "must be at least 1",
+            ));
+        }
+        if self.centroid_max_set_size < self.centroid_min_set_size {
+            return Err(ConfigError::new(
+                "centroid_max_set_size",
+                format!(
+                    "must be at least centroid_min_set_size ({}), got {}",
+                    self.centroid_min_set_size, self.centroid_max_set_size
+                ),
+            ));
+        }
         non_negative("min_on_off_difference", self.min_on_off_difference)
     }
 }

@@ -18,13 +18,21 @@
 //! response with a failed shape test means the lamp is there but its image is not a clean spot
 //! ([`DetectError::Ambiguous`]); otherwise the lamp.
 //!
+//! With [`DetectionMethod::Centroid`] (beyond the paper, as its section V proposes; off by
+//! default) step 2 puts the lamp at the grey-value centroid of its pixel set instead: the
+//! 8-connected pixels around `Pi_max` brighter than a level between the background (the median
+//! of a ring of pixels [`CENTROID_RING_PX`] outside `Pi_rect`) and the peak, weighted by their excess over that
+//! level. The consistency tests of step 3 judge that set (its own size bounds, the same
+//! covering ratio); steps 4 and the decision are the paper's. An unsaturated lamp, whose
+//! `Pi_max` is one pixel and fails the paper's size test, is so found where it is.
+//!
 //! With [`DetectorConfig::mask_reflexes`] (beyond the paper, off by default) a dubious case that
 //! would fail is looked at once more: `Pi_max` becomes the brightest set among the pixels whose
 //! level drops by at least `min_on_off_difference` when the lamp is turned off, and the shape
 //! tests decide. A reflex as bright as the lamp (both saturated, one brightest set too large) or
 //! brighter than a dimmed lamp is then masked, and the lamp is reported where it is.
 
-use super::config::DetectorConfig;
+use super::config::{DetectionMethod, DetectorConfig};
 use super::error::CameraError;
 use super::frame::Frame;
 use nalgebra::Vector2;
@@ -107,13 +115,15 @@ impl DetectError {
 /// A successful detection in one camera.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Detection {
-    /// Centre of the rectangle enclosing the brightest set (pixels, on the 0.5-pixel grid).
+    /// The lamp's image position (pixels): the centre of the rectangle enclosing the brightest
+    /// set, on the 0.5-pixel grid (the paper's method), or the lamp's grey-value centroid
+    /// ([`DetectionMethod::Centroid`]).
     pub position: Vector2<f64>,
     /// Gray level of the brightest set.
     pub brightness: u8,
-    /// Number of pixels in the brightest set.
+    /// Number of pixels in the brightest set (the lamp's pixel set with the centroid method).
     pub set_size: usize,
-    /// The enclosing rectangle, inclusive: `[x_min, y_min, x_max, y_max]`.
+    /// The set's enclosing rectangle, inclusive: `[x_min, y_min, x_max, y_max]`.
     pub rect: [u32; 4],
     /// `set_size` / rectangle area.
     pub covering: f64,
@@ -175,9 +185,14 @@ impl PixelSet {
         self.n >= c.min_set_size && self.n <= c.max_set_size && self.covering() >= c.min_covering
     }
 
-    fn detection(&self, brightness: u8, on_off_response: Option<f64>) -> Detection {
+    fn detection(
+        &self,
+        position: Vector2<f64>,
+        brightness: u8,
+        on_off_response: Option<f64>,
+    ) -> Detection {
         Detection {
-            position: self.centre(),
+            position,
             brightness,
             set_size: self.n,
             rect: [self.x_min, self.y_min, self.x_max, self.y_max],
@@ -185,6 +200,141 @@ impl PixelSet {
             on_off_response,
         }
     }
+}
+
+/// Where the lamp is put and the pixel set the consistency tests judge: `Pi_max` and its
+/// rectangle's centre (the paper's method), or the lamp's pixel set and its grey-value
+/// centroid ([`DetectionMethod::Centroid`]).
+#[derive(Debug, Clone, Copy)]
+struct Located {
+    set: PixelSet,
+    position: Vector2<f64>,
+}
+
+impl Located {
+    fn shape_ok(&self, c: &DetectorConfig) -> bool {
+        match c.method {
+            DetectionMethod::Rectangle => self.set.shape_ok(c),
+            DetectionMethod::Centroid => {
+                self.set.n >= c.centroid_min_set_size
+                    && self.set.n <= c.centroid_max_set_size
+                    && self.set.covering() >= c.min_covering
+            }
+        }
+    }
+
+    fn detection(&self, brightness: u8, on_off_response: Option<f64>) -> Detection {
+        self.set
+            .detection(self.position, brightness, on_off_response)
+    }
+}
+
+/// Distance (pixels, Chebyshev) from the brightest set's rectangle of the ring whose median is
+/// the centroid detector's background: past the lamp's halo (its saturated core's edge is about
+/// 2 pixels inside the point where it adds less than a gray level), near enough to see the arm
+/// behind the lamp as the lamp's pixels do. The region render covers it.
+pub const CENTROID_RING_PX: u32 = 4;
+
+fn median(mut v: Vec<u8>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_unstable();
+    let m = v.len() / 2;
+    Some(if v.len() % 2 == 0 {
+        0.5 * (v[m - 1] as f64 + v[m] as f64)
+    } else {
+        v[m] as f64
+    })
+}
+
+/// The background level around the lamp: the median of the pixels on the ring at
+/// [`CENTROID_RING_PX`] from the brightest set's rectangle `around`, as far as the frames
+/// cover it; where they cover none of it, the median of the frames' border pixels.
+fn local_background(frames: &[Frame], around: &PixelSet) -> Option<f64> {
+    let d = CENTROID_RING_PX as i64;
+    let (x0, y0) = (around.x_min as i64 - d, around.y_min as i64 - d);
+    let (x1, y1) = (around.x_max as i64 + d, around.y_max as i64 + d);
+    let mut ring: Vec<u8> = Vec::new();
+    let mut border: Vec<u8> = Vec::new();
+    for f in frames {
+        let (w, h) = (f.width as usize, f.height as usize);
+        for y in 0..h {
+            for x in 0..w {
+                let (gx, gy) = (f.x0 as i64 + x as i64, f.y0 as i64 + y as i64);
+                let on_ring = (gx == x0 || gx == x1) && (y0..=y1).contains(&gy)
+                    || (gy == y0 || gy == y1) && (x0..=x1).contains(&gx);
+                if on_ring {
+                    ring.push(f.data[y * w + x]);
+                }
+                if x == 0 || y == 0 || x + 1 == w || y + 1 == h {
+                    border.push(f.data[y * w + x]);
+                }
+            }
+        }
+    }
+    median(ring).or_else(|| median(border))
+}
+
+/// [`DetectionMethod::Centroid`]: the lamp's pixel set, grown (8-connected, within each
+/// region) from the seed pixels over the pixels brighter than `level = background +
+/// centroid_level * (peak - background)`, and its grey-value centroid with the weights
+/// `v - level` (zero at the set's edge, so a pixel that crosses the level moves the centroid
+/// continuously). `seeds` is the brightest set, `seed(x, y, v)` tells its pixels.
+fn centroid(
+    c: &DetectorConfig,
+    frames: &[Frame],
+    peak: u8,
+    seeds: &PixelSet,
+    seed: impl Fn(u32, u32, u8) -> bool,
+) -> Located {
+    let background = local_background(frames, seeds)
+        .unwrap_or(0.0)
+        .min(peak as f64);
+    let level = background + c.centroid_level * (peak as f64 - background);
+    let mut set = PixelSet::new();
+    let (mut sw, mut sx, mut sy) = (0.0f64, 0.0f64, 0.0f64);
+    for f in frames {
+        let (w, h) = (f.width as usize, f.height as usize);
+        let mut seen = vec![false; w * h];
+        let mut stack: Vec<usize> = Vec::new();
+        for (k, &v) in f.data.iter().enumerate() {
+            if seed(f.x0 + (k % w) as u32, f.y0 + (k / w) as u32, v) {
+                seen[k] = true;
+                stack.push(k);
+            }
+        }
+        while let Some(k) = stack.pop() {
+            let (x, y) = (k % w, k / w);
+            let v = f.data[k] as f64;
+            let (gx, gy) = (f.x0 + x as u32, f.y0 + y as u32);
+            set.add(gx, gy);
+            let wgt = (v - level).max(0.0);
+            sw += wgt;
+            sx += wgt * gx as f64;
+            sy += wgt * gy as f64;
+            for dy in -1i64..=1 {
+                for dx in -1i64..=1 {
+                    let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                    if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                        continue;
+                    }
+                    let n = ny as usize * w + nx as usize;
+                    if !seen[n] && f.data[n] as f64 > level {
+                        seen[n] = true;
+                        stack.push(n);
+                    }
+                }
+            }
+        }
+    }
+    let position = if sw > 0.0 {
+        Vector2::new(sx / sw, sy / sw)
+    } else {
+        // A flat set (peak at the background): the rectangle's centre.
+        set.centre()
+    };
+    Located { set, position }
 }
 
 fn max_level(frames: &[Frame]) -> Option<u8> {
@@ -225,10 +375,14 @@ impl Detector {
         }
         let position = set.centre();
         let c = &self.config;
-        let shape_ok = set.shape_ok(c);
+        let located = match c.method {
+            DetectionMethod::Rectangle => Located { set, position },
+            DetectionMethod::Centroid => centroid(c, on, beta_on, &set, |_, _, v| v == beta_on),
+        };
+        let shape_ok = located.shape_ok(c);
         let dubious = !shape_ok || beta_on < c.dubious_below || c.always_check_on_off;
         if !dubious {
-            return Ok(set.detection(beta_on, None));
+            return Ok(located.detection(beta_on, None));
         }
         let off = off().map_err(|e| bad(format!("lamp-off frame: {e}")))?;
         if off.iter().any(|f| !f.is_consistent()) {
@@ -261,11 +415,11 @@ impl Detector {
         if !shape_ok {
             return Err(DetectError::Ambiguous {
                 camera,
-                set_size: set.n,
-                covering: set.covering(),
+                set_size: located.set.n,
+                covering: located.set.covering(),
             });
         }
-        Ok(set.detection(beta_on, Some(response)))
+        Ok(located.detection(beta_on, Some(response)))
     }
 
     /// The second look of [`DetectorConfig::mask_reflexes`]: `Pi_max` among the pixels that
@@ -313,13 +467,24 @@ impl Detector {
             set.add(x, y);
             beta_off = beta_off.max(o);
         }
-        if !set.shape_ok(c) {
+        let located = match c.method {
+            DetectionMethod::Rectangle => Located {
+                set,
+                position: set.centre(),
+            },
+            DetectionMethod::Centroid => centroid(c, on, beta, &set, |x, y, _| {
+                responding
+                    .iter()
+                    .any(|p| p.2 == beta && p.0 == x && p.1 == y)
+            }),
+        };
+        if !located.shape_ok(c) {
             return Err(DetectError::Ambiguous {
                 camera,
-                set_size: set.n,
-                covering: set.covering(),
+                set_size: located.set.n,
+                covering: located.set.covering(),
             });
         }
-        Ok(set.detection(beta, Some(beta as f64 - beta_off as f64)))
+        Ok(located.detection(beta, Some(beta as f64 - beta_off as f64)))
     }
 }

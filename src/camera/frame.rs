@@ -81,6 +81,16 @@ impl Rect {
             && o.y_min <= self.y_max + 1
     }
 
+    /// The rectangle grown by `by` pixels on every side, clipped to a `width x height` image.
+    pub fn grown(&self, by: u32, width: u32, height: u32) -> Rect {
+        Rect {
+            x_min: self.x_min.saturating_sub(by),
+            y_min: self.y_min.saturating_sub(by),
+            x_max: (self.x_max + by).min(width.saturating_sub(1)),
+            y_max: (self.y_max + by).min(height.saturating_sub(1)),
+        }
+    }
+
     fn union(&self, o: &Rect) -> Rect {
         Rect {
             x_min: self.x_min.min(o.x_min),

@@ -59,7 +59,8 @@ mod snapshot;
 mod stereo;
 
 pub use config::{
-    CameraConfig, DetectorConfig, LampConfig, NUM_CAMERAS, NoiseConfig, StereoConfig,
+    CameraConfig, DetectionMethod, DetectorConfig, LampConfig, NUM_CAMERAS, NoiseConfig,
+    StereoConfig,
 };
 pub use detect::{DetectError, Detection, Detector, NotVisibleCause};
 pub use disturbance::Disturbances;

@@ -1,10 +1,13 @@
 //! Observing the lamp: the region render that the detector searches (with the full-frame
 //! fallback described in the module docs of [`crate::camera`]), and the full-frame render.
 
+use super::detect::CENTROID_RING_PX;
 use super::frame::{Rect, merge_rects};
 use super::occlusion::{PosedShape, arm_shading, posed_shapes, shade_at};
 use super::render::{Spot, region_frame, render_full_over, render_region_float, to_u8};
-use super::{DetectError, Detection, Frame, NUM_CAMERAS, PinholeCamera, StereoCameras};
+use super::{
+    DetectError, Detection, DetectionMethod, Frame, NUM_CAMERAS, PinholeCamera, StereoCameras,
+};
 use crate::robot::{ArmModel, Joints};
 use nalgebra::{Point3, Vector4};
 use rand::Rng;
@@ -26,6 +29,9 @@ struct Regions<'a> {
     sigma: f64,
     /// The arm's contrast over the background (gray levels).
     arm: f32,
+    /// Shade every pixel of the regions, not only those that could join the brightest set:
+    /// the centroid detector weighs the lamp's whole pixel set and the regions' borders.
+    shade_all: bool,
 }
 
 impl Regions<'_> {
@@ -46,7 +52,11 @@ impl Regions<'_> {
         let arm = self.arm;
         let mut shaded: Vec<ShadedPixel> = Vec::new();
         if arm > 0.0 {
-            let threshold = region_max as f32 - 0.5 - 1e-3 - arm;
+            let threshold = if self.shade_all {
+                f32::NEG_INFINITY
+            } else {
+                region_max as f32 - 0.5 - 1e-3 - arm
+            };
             for (ri, (r, buf)) in self.rects.iter().zip(on_f.iter_mut()).enumerate() {
                 let rw = r.x_max - r.x_min + 1;
                 for (i, v) in buf.iter_mut().enumerate() {
@@ -171,7 +181,23 @@ impl StereoCameras {
         let mut spots: Vec<Spot> = Vec::with_capacity(1 + self.disturbances.reflexes[k].len());
         spots.push(lamp_spot);
         spots.extend(self.reflex_spots(k));
-        let rects: Vec<Rect> = merge_rects(spots.iter().filter_map(|s| s.rect(w, h)).collect());
+        let centroid = self.config.detector.method == DetectionMethod::Centroid;
+        let rects: Vec<Rect> = merge_rects(
+            spots
+                .iter()
+                .enumerate()
+                .filter_map(|(i, s)| {
+                    let r = s.rect(w, h)?;
+                    // The centroid detector reads the background on a ring outside the lamp's
+                    // brightest set: the lamp's region reaches past it.
+                    Some(if centroid && i == 0 {
+                        r.grown(CENTROID_RING_PX + 1, w, h)
+                    } else {
+                        r
+                    })
+                })
+                .collect(),
+        );
         let regions = Regions {
             cam,
             shapes,
@@ -180,6 +206,7 @@ impl StereoCameras {
             bg: self.config.noise.background,
             sigma: self.disturbances.noise_sigma,
             arm: self.config.noise.arm_contrast as f32,
+            shade_all: centroid,
         };
         let mut on_f: Vec<Vec<f32>> = regions.render(&regions.spots, rng);
         let region_max = on_f

@@ -1,6 +1,6 @@
 //! The rig's configuration: defaults, TOML round trip, and errors that name the bad key.
 
-use visuomotor::camera::{StereoCameras, StereoConfig};
+use visuomotor::camera::{DetectionMethod, StereoCameras, StereoConfig};
 
 #[test]
 fn default_config_validates_and_names_bad_keys() {
@@ -49,6 +49,30 @@ fn default_config_validates_and_names_bad_keys() {
             .unwrap_err()
             .to_string()
             .starts_with("detector.max_set_size")
+    );
+    // The centroid detector's keys: named on a bad value, an unknown method refused.
+    let centroid: StereoConfig =
+        toml::from_str("[detector]\nmethod = \"centroid\"\ncentroid_level = 0.4\n").unwrap();
+    assert_eq!(centroid.detector.method, DetectionMethod::Centroid);
+    assert_eq!(centroid.detector.centroid_level, 0.4);
+    let e = toml::from_str::<StereoConfig>("[detector]\nmethod = \"blob\"\n").unwrap_err();
+    assert!(e.to_string().contains("blob"), "{e}");
+    for (level, ok) in [(0.0, false), (1.0, false), (f64::NAN, false), (0.5, true)] {
+        let mut bad = c.clone();
+        bad.detector.centroid_level = level;
+        let r = bad.validate();
+        assert_eq!(r.is_ok(), ok, "centroid_level {level}: {r:?}");
+        if let Err(e) = r {
+            assert!(e.to_string().starts_with("detector.centroid_level"), "{e}");
+        }
+    }
+    let mut bad = c.clone();
+    bad.detector.centroid_max_set_size = 2;
+    assert!(
+        bad.validate()
+            .unwrap_err()
+            .to_string()
+            .starts_with("detector.centroid_max_set_size")
     );
     let mut bad = c.clone();
     bad.noise.sigma = f64::NAN;

@@ -6,7 +6,8 @@ use nalgebra::Vector2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use visuomotor::camera::{
-    CameraError, DetectError, Detector, DetectorConfig, Frame, StereoCameras,
+    CameraError, DetectError, DetectionMethod, Detector, DetectorConfig, Frame, StereoCameras,
+    StereoConfig,
 };
 use visuomotor::robot::{ArmModel, Joints};
 
@@ -153,4 +154,121 @@ fn detector_handles_bad_frames() {
         })
         .unwrap_err();
     assert!(e.to_string().contains("grabber timeout"), "{e}");
+}
+
+/// RMS (px) of the 2-D error against the exact projection, largest error, and how many of the
+/// visible lamps were not found, over `poses` for camera rigs `cams` (both cameras).
+fn error_against_projection(
+    cams: &StereoCameras,
+    model: &ArmModel,
+    poses: &[Joints],
+    rng: &mut ChaCha8Rng,
+) -> (f64, f64, usize, usize) {
+    let (mut sq, mut worst, mut n, mut lost) = (0.0, 0f64, 0usize, 0usize);
+    for q in poses {
+        let lamp = model.lamp_position(q);
+        for k in 0..2 {
+            let exact = cams.project(k, &lamp).unwrap();
+            match cams.observe_camera(k, model, q, &lamp, rng) {
+                Ok(d) => {
+                    let e = (d.position - exact).norm();
+                    assert!(e.is_finite(), "{d:?}");
+                    sq += e * e;
+                    worst = worst.max(e);
+                    n += 1;
+                }
+                Err(DetectError::NotVisible { .. }) => {}
+                Err(_) => lost += 1,
+            }
+        }
+    }
+    ((sq / n.max(1) as f64).sqrt(), worst, lost, n + lost)
+}
+
+fn with_method(method: DetectionMethod) -> StereoCameras {
+    let mut c = StereoConfig::default();
+    c.detector.method = method;
+    StereoCameras::new(c).unwrap()
+}
+
+/// Beyond the paper: the centroid detector is sub-pixel (docs/detector.md over 10,000 poses:
+/// RMS 0.08-0.10 px against 0.25-0.27 px for the rectangle centre, largest 0.26 against 0.67),
+/// and finds a lamp dimmed to 0.3 that no longer saturates, which the paper's detector loses
+/// (one-pixel brightest set: "ambiguous").
+#[test]
+fn centroid_detector_is_sub_pixel_and_finds_a_dimmed_lamp() {
+    let model = ArmModel::puma562().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let poses: Vec<Joints> = (0..300).map(|_| workspace_pose(&model, &mut rng)).collect();
+    let mut rect = with_method(DetectionMethod::Rectangle);
+    let mut cent = with_method(DetectionMethod::Centroid);
+    let (rms_r, worst_r, lost_r, _) = error_against_projection(&rect, &model, &poses, &mut rng);
+    let (rms_c, worst_c, lost_c, _) = error_against_projection(&cent, &model, &poses, &mut rng);
+    eprintln!(
+        "rectangle RMS {rms_r:.3} px (worst {worst_r:.3}), centroid {rms_c:.3} (worst {worst_c:.3})"
+    );
+    assert_eq!((lost_r, lost_c), (0, 0));
+    // The paper's detector: within half a pixel of rounding, and no better than exact rounding
+    // to 0.5 px (RMS 0.204 px).
+    assert!((0.2..0.35).contains(&rms_r), "rectangle RMS {rms_r}");
+    assert!(
+        rms_c < 0.12 && worst_c < 0.4,
+        "centroid RMS {rms_c}, worst {worst_c}"
+    );
+    for cams in [&mut rect, &mut cent] {
+        cams.set_lamp_dimming(0.3).unwrap();
+    }
+    let (_, _, lost_r, n_r) = error_against_projection(&rect, &model, &poses, &mut rng);
+    let (rms_c, worst_c, lost_c, n_c) = error_against_projection(&cent, &model, &poses, &mut rng);
+    eprintln!(
+        "dimmed to 0.3: rectangle lost {lost_r} of {n_r}, centroid lost {lost_c} of {n_c} (RMS {rms_c:.3} px)"
+    );
+    assert!(
+        lost_r * 2 > n_r,
+        "the paper's detector found a dimmed lamp: lost {lost_r} of {n_r}"
+    );
+    assert!(lost_c * 100 <= n_c, "centroid lost {lost_c} of {n_c}");
+    assert!(
+        rms_c < 0.12 && worst_c < 0.4,
+        "dimmed: centroid RMS {rms_c}, worst {worst_c}"
+    );
+}
+
+/// The centroid detector gives the same position on the region render as on the full frame
+/// (its background ring and the arm behind the lamp included), and still refuses a reflex.
+#[test]
+fn centroid_full_frame_and_region_renders_agree() {
+    let model = ArmModel::puma562().unwrap();
+    let mut cams = with_method(DetectionMethod::Centroid);
+    cams.set_noise_sigma(0.0).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let front = Joints::new(25f64.to_radians(), 10f64.to_radians(), -100f64.to_radians());
+    let mut poses = vec![front];
+    poses.extend((0..20).map(|_| workspace_pose(&model, &mut rng)));
+    for q in &poses {
+        let lamp = model.lamp_position(q);
+        for k in 0..2 {
+            let fast = cams.observe_camera(k, &model, q, &lamp, &mut rng).unwrap();
+            let full = cams.render_full(k, &model, q, &lamp, true, &mut rng);
+            let slow = cams
+                .detector()
+                .detect(k, &[full], || {
+                    Err(CameraError::FrameSource("not needed".into()))
+                })
+                .unwrap();
+            assert!(
+                (fast.position - slow.position).norm() < 0.02
+                    && fast.set_size.abs_diff(slow.set_size) <= 1,
+                "region {fast:?} vs full frame {slow:?}"
+            );
+        }
+    }
+    let lamp = model.lamp_position(&front);
+    let at = cams.project(0, &lamp).unwrap() + Vector2::new(30.0, -20.0);
+    cams.add_reflex(0, at, 900.0).unwrap();
+    let r = cams.observe_camera(0, &model, &front, &lamp, &mut rng);
+    assert!(
+        matches!(r, Err(DetectError::SpuriousReflex { .. })),
+        "{r:?}"
+    );
 }

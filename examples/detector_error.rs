@@ -1,0 +1,231 @@
+//! How far from the lamp's exact projection does the detector put it, and how far from the
+//! commanded pose does the servo settle? (issue 14: where the 0.2-0.4 mm are lost)
+//!
+//! ```text
+//! cargo run --release --example detector_error -- [--poses N] [--seed S] [--scenario FILE]
+//!     [--dimming F] [--settle M] [--centroid-level L]
+//! ```
+//!
+//! On `N` poses drawn by the scenario's target sampler (uniform in its joint ranges, lamp in the
+//! workspace, safe; default 10000, the defaults' scenario if none is given) it observes the lamp
+//! with both cameras and compares the detector's position with the exact projection of the
+//! lamp's centre (camera as it is, pixel centres at integer coordinates): bias (mean), spread
+//! (standard deviation) per axis, the RMS of the 2-D error, its 99th percentile and maximum, and
+//! how often the lamp was not found, for each detector method (`rectangle`, the paper's, and
+//! `centroid`) without and with the sensor noise of the scenario. The line `exact rounding`
+//! is the exact projection rounded to the 0.5-pixel grid: the paper's detector at its best.
+//! `--dimming F` runs the same with the lamp dimmed to `F` (a disturbance of the `dimming`
+//! kind); `--centroid-level L` sets the centroid detector's level. `--settle M` also makes `M` moves to sampled poses on the scenario's rig (rapier if
+//! the scenario says so) and gives, after each settled move, the lamp's distance from where the
+//! commanded joint angles put it (mm) and the largest joint error (rad).
+use anyhow::{Context, Result, bail};
+use nalgebra::Vector2;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::path::PathBuf;
+use visuomotor::camera::{DetectError, DetectionMethod, StereoCameras};
+use visuomotor::experiment::build_rig;
+use visuomotor::rig::move_to;
+use visuomotor::robot::{ArmModel, Joints};
+use visuomotor::safety::{SafetyChecker, TargetSampler};
+use visuomotor::scenario::Scenario;
+
+struct Args {
+    poses: usize,
+    seed: u64,
+    scenario: Option<PathBuf>,
+    dimming: Option<f64>,
+    settle: usize,
+    level: Option<f64>,
+}
+
+fn args() -> Result<Args> {
+    let mut a = Args {
+        poses: 10_000,
+        seed: 1,
+        scenario: None,
+        dimming: None,
+        settle: 0,
+        level: None,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(k) = it.next() {
+        let mut val = || it.next().with_context(|| format!("{k} needs a value"));
+        match k.as_str() {
+            "--poses" => a.poses = val()?.parse().context("--poses")?,
+            "--seed" => a.seed = val()?.parse().context("--seed")?,
+            "--scenario" => a.scenario = Some(PathBuf::from(val()?)),
+            "--dimming" => a.dimming = Some(val()?.parse().context("--dimming")?),
+            "--settle" => a.settle = val()?.parse().context("--settle")?,
+            "--centroid-level" => a.level = Some(val()?.parse().context("--centroid-level")?),
+            other => bail!("unknown argument {other}"),
+        }
+    }
+    Ok(a)
+}
+
+/// The errors of one camera (pixels, detector minus exact projection).
+#[derive(Default)]
+struct Errors {
+    e: Vec<Vector2<f64>>,
+    /// The detector failed on a visible lamp.
+    lost: usize,
+    /// Occluded by the arm or out of the image: not the detector's error.
+    hidden: usize,
+}
+
+impl Errors {
+    fn line(&self, what: &str) -> String {
+        let n = self.e.len().max(1) as f64;
+        let mean = self.e.iter().sum::<Vector2<f64>>() / n;
+        let var = self
+            .e
+            .iter()
+            .map(|e| (e - mean).component_mul(&(e - mean)))
+            .sum::<Vector2<f64>>()
+            / (n - 1.0).max(1.0);
+        let mut r: Vec<f64> = self.e.iter().map(|e| e.norm()).collect();
+        r.sort_by(f64::total_cmp);
+        let rms = (r.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
+        let p99 = r.get(((r.len() as f64 * 0.99) as usize).min(r.len().saturating_sub(1)));
+        format!(
+            "| {what} | {:+.3}, {:+.3} | {:.3}, {:.3} | {:.3} | {:.3} | {:.3} | {} | {} |",
+            mean.x,
+            mean.y,
+            var.x.sqrt(),
+            var.y.sqrt(),
+            rms,
+            p99.copied().unwrap_or(f64::NAN),
+            r.last().copied().unwrap_or(f64::NAN),
+            self.lost,
+            self.hidden
+        )
+    }
+}
+
+fn main() -> Result<()> {
+    let a = args()?;
+    let scn = match &a.scenario {
+        Some(p) => Scenario::load(p).map_err(|e| anyhow::anyhow!("{e}"))?,
+        None => Scenario::default(),
+    }
+    .resolved();
+    let model = ArmModel::puma562()?;
+    let checker = SafetyChecker::new(scn.safety.clone());
+    let mut sampler = TargetSampler::new(scn.sampler, a.seed);
+    let poses: Vec<Joints> = (0..a.poses)
+        .map(|_| sampler.sample(&model, &checker))
+        .collect::<Result<_, _>>()
+        .map_err(|e| anyhow::anyhow!("sampling poses: {e}"))?;
+    println!(
+        "{} poses (seed {}), cameras and lamp of {}{}",
+        poses.len(),
+        a.seed,
+        a.scenario
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or("the defaults".into()),
+        a.dimming
+            .map(|d| format!(", lamp dimmed to {d}"))
+            .unwrap_or_default()
+    );
+    println!(
+        "\n| camera, detector, noise | bias x, y (px) | spread x, y (px) | RMS (px) | p99 (px) | max (px) | lost | hidden |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let sigma = scn.cameras.noise.sigma;
+    // The paper's detector at its best: the exact projection rounded to 0.5 px.
+    let cams0 = StereoCameras::new(scn.cameras.clone()).map_err(|e| anyhow::anyhow!("{e}"))?;
+    for k in 0..2 {
+        let mut er = Errors::default();
+        for q in &poses {
+            let lamp = model.lamp_position(q);
+            if let Some(p) = cams0.project(k, &lamp) {
+                er.e.push(p.map(|x| (2.0 * x).round() / 2.0) - p);
+            }
+        }
+        println!("{}", er.line(&format!("{k}, exact rounding to 0.5 px, -")));
+    }
+    for method in [DetectionMethod::Rectangle, DetectionMethod::Centroid] {
+        for noise in [0.0, sigma] {
+            let mut cfg = scn.cameras.clone();
+            cfg.detector.method = method;
+            cfg.noise.sigma = noise;
+            if let Some(l) = a.level {
+                cfg.detector.centroid_level = l;
+            }
+            let mut cams = StereoCameras::new(cfg).map_err(|e| anyhow::anyhow!("{e}"))?;
+            if let Some(d) = a.dimming {
+                cams.set_lamp_dimming(d)?;
+            }
+            let mut rng = ChaCha8Rng::seed_from_u64(a.seed ^ 0x5eed);
+            let mut er = [Errors::default(), Errors::default()];
+            let mut causes = std::collections::BTreeMap::<String, usize>::new();
+            for q in &poses {
+                let lamp = model.lamp_position(q);
+                for (k, e) in er.iter_mut().enumerate() {
+                    // Only where the lamp is visible: occlusion is not the detector's error.
+                    let Some(exact) = cams.project(k, &lamp) else {
+                        continue;
+                    };
+                    match cams.observe_camera(k, &model, q, &lamp, &mut rng) {
+                        Ok(d) => e.e.push(d.position - exact),
+                        Err(DetectError::NotVisible { .. }) => e.hidden += 1,
+                        Err(err) => {
+                            e.lost += 1;
+                            let s = err.to_string();
+                            let kind = s.split(':').next().unwrap_or(&s).to_string();
+                            *causes.entry(kind).or_default() += 1;
+                        }
+                    }
+                }
+            }
+            for (k, e) in er.iter().enumerate() {
+                println!("{}", e.line(&format!("{k}, {method:?}, sigma {noise}")));
+            }
+            if !causes.is_empty() {
+                println!("|   lost: {causes:?} | | | | | | | |");
+            }
+        }
+    }
+    if a.settle > 0 {
+        settle(&scn, &model, &poses, a.settle)?;
+    }
+    Ok(())
+}
+
+/// The servo's settle error at the lamp over `m` moves to the first poses.
+fn settle(scn: &Scenario, model: &ArmModel, poses: &[Joints], m: usize) -> Result<()> {
+    let mut rig = build_rig(scn)?;
+    let mut lamp_mm = Vec::new();
+    let mut joint_rad = Vec::new();
+    let mut failed = 0;
+    for q in poses.iter().take(m) {
+        match move_to(rig.as_mut(), q) {
+            Ok(_) => {
+                let truth = rig.lamp_truth()?;
+                let enc = rig.encoders()?;
+                lamp_mm.push((truth - model.lamp_position(q)).norm() * 1e3);
+                joint_rad.push((enc - q).abs().max());
+            }
+            Err(_) => failed += 1,
+        }
+    }
+    let stats = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let n = v.len().max(1) as f64;
+        (
+            v.iter().sum::<f64>() / n,
+            v.get(v.len() / 2).copied().unwrap_or(f64::NAN),
+            v.last().copied().unwrap_or(f64::NAN),
+        )
+    };
+    let (lm, lmed, lmax) = stats(&mut lamp_mm);
+    let (jm, jmed, jmax) = stats(&mut joint_rad);
+    println!(
+        "\nsettle ({} rig, {} moves, {failed} not made): lamp from the commanded pose's lamp: mean {lm:.4} mm, median {lmed:.4}, max {lmax:.4}; largest joint error: mean {jm:.2e} rad, median {jmed:.2e}, max {jmax:.2e}",
+        rig.name(),
+        lamp_mm.len()
+    );
+    Ok(())
+}
