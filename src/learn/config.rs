@@ -94,6 +94,15 @@ pub struct NeuralGasConfig {
     /// multiplied by `N / 300` ([`PAPER_N`]); `λ_mix` is not scaled (the paper names only `λ`
     /// and `λ'`; a scenario can scale it by setting it). Default false.
     pub scale_lambda_with_n: bool,
+    /// With [`NeuralGasConfig::scale_lambda_with_n`]: whether the final values `λ_f`, `λ'_f`
+    /// are scaled too (true, the default: the whole schedule is multiplied by `N / 300`, so
+    /// at N = 1000 the neighbourhood still averages `λ_f = 3.3` units at the end) or only the
+    /// initial values (false: `λ_i N / 300 → λ_f`, the end as at N = 300). The paper's
+    /// "λ and λ' are scaled in linearly with N" (section IV-A-5) allows both readings;
+    /// Fig. 9's scenarios run both (docs/scenarios.md). Written out only when false, so that
+    /// the files of runs without it stay as they were.
+    #[serde(skip_serializing_if = "is_true")]
+    pub scale_lambda_final: bool,
     /// Collective (the paper's) or tight-cooperation (section V) output learning.
     pub output_learning: OutputLearning,
     /// Initial values of the units.
@@ -121,6 +130,7 @@ impl Default for NeuralGasConfig {
             lambda_prime: Schedule::new(50.0, 1.0),
             lambda_mix: Schedule::new(50.0, 1.0),
             scale_lambda_with_n: false,
+            scale_lambda_final: true,
             output_learning: OutputLearning::Collective,
             init: InitRanges::default(),
             min_dv_px: 0.5,
@@ -156,11 +166,22 @@ impl NeuralGasConfig {
     /// multiplied by [`NeuralGasConfig::lambda_scale`].
     pub fn params_at(&self, t: u64) -> StepParams {
         let scale = self.lambda_scale();
+        let scaled = |s: &Schedule| {
+            if self.scale_lambda_final || scale == 1.0 {
+                s.value(t, self.t_max) * scale
+            } else {
+                Schedule {
+                    initial: s.initial * scale,
+                    ..*s
+                }
+                .value(t, self.t_max)
+            }
+        };
         StepParams {
             eps: self.eps.value(t, self.t_max),
             eps_prime: self.eps_prime.value(t, self.t_max),
-            width: self.lambda.value(t, self.t_max) * scale,
-            width_prime: self.lambda_prime.value(t, self.t_max) * scale,
+            width: scaled(&self.lambda),
+            width_prime: scaled(&self.lambda_prime),
             width_mix: self.lambda_mix.value(t, self.t_max),
         }
     }
@@ -490,4 +511,9 @@ mod tests {
         assert_eq!(som(|c| c.sigma_mix.r#final = f64::NAN), "sigma_mix.final");
         assert_eq!(som(|c| c.eps.initial = -1.0), "eps.initial");
     }
+}
+
+/// `skip_serializing_if` of [`NeuralGasConfig::scale_lambda_final`].
+fn is_true(b: &bool) -> bool {
+    *b
 }

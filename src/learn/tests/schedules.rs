@@ -42,6 +42,26 @@ fn learn_schedules_drive_the_learners() {
     .unwrap();
     let p = scaled.params();
     assert_eq!((p.width, p.width_prime, p.width_mix), (300.0, 100.0, 50.0));
+    // The whole schedule scaled (the default reading) ends at 2 λ_f; the other reading
+    // (`scale_lambda_final = false`) starts at 2 λ_i and ends at λ_f.
+    let end = scaled.neural_gas_config().params_at(4000);
+    assert!(
+        close(end.width, 2.0) && close(end.width_prime, 2.0),
+        "{end:?}"
+    );
+    let initial_only = NeuralGasConfig {
+        units: 600,
+        scale_lambda_with_n: true,
+        scale_lambda_final: false,
+        ..NeuralGasConfig::default()
+    };
+    let (p0, p_end) = (initial_only.params_at(0), initial_only.params_at(4000));
+    assert_eq!((p0.width, p0.width_prime), (300.0, 100.0));
+    assert!(
+        close(p_end.width, 1.0) && close(p_end.width_prime, 1.0),
+        "{p_end:?}"
+    );
+    assert!(initial_only.params_at(2000).width < scaled.neural_gas_config().params_at(2000).width);
     // SOM: σ' reaches 0.5 at t = 2000 and stays.
     let som = ExtendedSom::new(ExtendedSomConfig::default(), 0).unwrap();
     assert_eq!(som.params_at(0).width_prime, 2.5);

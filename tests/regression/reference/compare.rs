@@ -88,6 +88,7 @@ pub fn library_config(p: &Params) -> LearnerConfig {
             lambda_prime: sched(&p.width_prime),
             lambda_mix: sched(&p.width_mix),
             scale_lambda_with_n: false,
+            scale_lambda_final: true,
             output_learning,
             init,
             min_dv_px: p.min_dv_px,
