@@ -47,16 +47,23 @@ pub fn error_curves(title: &str, run: &Trials, oracle: Option<&Trials>, events: 
 
 const RGB_BLACK: plotters::style::RGBColor = plotters::style::RGBColor(0, 0, 0);
 
-/// Fig. 8: P_t(R) against R at several t.
-pub fn p_curves(title: &str, run: &Trials, ts: &[usize], window: usize, r_max: f64) -> Plot {
+/// Fig. 8: P_t(R) against R at several t, each `(t, trial)`: the learning step `t` of the
+/// label, measured in the window ending at `trial`.
+pub fn p_curves(
+    title: &str,
+    run: &Trials,
+    ts: &[(usize, usize)],
+    window: usize,
+    r_max: f64,
+) -> Plot {
     let series = ts
         .iter()
         .enumerate()
-        .map(|(i, &t)| Series {
-            label: format!("t = {t}"),
+        .map(|(i, &(t, trial))| Series {
+            label: format!("t = {t} (trial {trial})"),
             points: (0..=200)
                 .map(|k| r_max * k as f64 / 200.0)
-                .map(|r| (r, run.p_within(t, window, r)))
+                .map(|r| (r, run.p_within(trial, window, r)))
                 .collect(),
             color: palette(i),
             style: Style::Line { width: 2 },

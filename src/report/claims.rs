@@ -175,10 +175,10 @@ fn equivalence_claim(
 }
 
 /// The figures of `report.md`: file base name and caption.
-const CAPTIONS: [(&str, &str); 8] = [
+const CAPTIONS: [(&str, &str); 9] = [
     (
         "fig5-test-move",
-        "Fig. 5: straight transversal test move, image coordinates in 0.5-pixel plateaus",
+        "Fig. 5: straight transversal test move; left the paper's detector (0.5-pixel plateaus), right the centroid detector (beyond the paper)",
     ),
     (
         "fig6-neural-gas",
@@ -196,7 +196,10 @@ const CAPTIONS: [(&str, &str); 8] = [
         "fig8-collective-learning",
         "Fig. 8: P_t(R) without and with collective output learning",
     ),
-    ("fig9-units", "Fig. 9: final error against N"),
+    (
+        "fig9-units",
+        "Fig. 9: final error against N; left the whole lambda schedules scaled with N, right only their initial values",
+    ),
     (
         "fig10-extended-som",
         "Fig. 10: extended SOM error curves (dashed: oracle)",
@@ -204,6 +207,10 @@ const CAPTIONS: [(&str, &str); 8] = [
     (
         "tight-cooperation",
         "Section V: tight cooperation against collective learning",
+    ),
+    (
+        "fig7-centroid",
+        "Beyond the paper: Fig. 7 with the centroid detector (dashed: oracle)",
     ),
 ];
 
@@ -222,7 +229,10 @@ pub fn write_report(out: &Path, c: &Claims) -> Result<(), ReportError> {
     }
     let _ = writeln!(md, "\n## Figures\n");
     for (f, cap) in CAPTIONS {
-        let _ = writeln!(md, "### {cap}\n\n![{cap}]({f}.png)\n");
+        // A figure whose runs were not made (an optional one) has no plot.
+        if out.join(format!("{f}.png")).exists() {
+            let _ = writeln!(md, "### {cap}\n\n![{cap}]({f}.png)\n");
+        }
     }
     let path = out.join("report.md");
     crate::experiment::output::write_atomic(&path, md.as_bytes())

@@ -7,7 +7,7 @@
 use super::plot::{self, Plot, Series, Style, palette};
 use super::{
     ReportError, TestPoint, error_curves, network_plot, p_curves, read_edges, read_network,
-    test_move_plot,
+    test_move_plot, test_move_plot_titled,
 };
 use std::path::{Path, PathBuf};
 
@@ -24,7 +24,7 @@ pub struct Figure {
 
 /// The figures drawn from the runs, in the order they are drawn (Fig. 5, drawn from the test
 /// move's points, comes before them: [`fig5`]).
-pub const FIGURES: [Figure; 6] = [
+pub const FIGURES: [Figure; 7] = [
     Figure {
         name: "Fig. 7",
         draw: fig7,
@@ -49,6 +49,10 @@ pub const FIGURES: [Figure; 6] = [
         name: "tight cooperation",
         draw: tight_cooperation,
     },
+    Figure {
+        name: "Fig. 7, centroid detector",
+        draw: fig7_centroid,
+    },
 ];
 
 /// The window (trials) of Fig. 8's P_t(R) and of the claim on independent output learning.
@@ -57,6 +61,24 @@ pub const FIG8_WINDOW: usize = 200;
 /// Fig. 5 from the test move's points: `<base>.png` and `<base>.svg`.
 pub fn fig5(base: &Path, pts: &[TestPoint]) -> Result<(), ReportError> {
     plot::save(&test_move_plot(pts), base)
+}
+
+/// Fig. 5 with both detector methods side by side: the paper's rectangle centre (0.5-pixel
+/// plateaus) and the grey-value centroid (beyond the paper): `<base>.png` and `<base>.svg`.
+pub fn fig5_methods(
+    base: &Path,
+    rectangle: &[TestPoint],
+    centroid: &[TestPoint],
+) -> Result<(), ReportError> {
+    plot::save_grid(
+        &[
+            test_move_plot_titled(rectangle, "Fig. 5, the paper's detector (rectangle centre)"),
+            test_move_plot_titled(centroid, "Fig. 5, centroid detector (beyond the paper)"),
+        ],
+        2,
+        (900, 560),
+        base,
+    )
 }
 
 /// Draw every figure of [`FIGURES`], then the claims table, which is written to `report.md`
@@ -82,6 +104,18 @@ fn error_figure(runs: &Runs, name: &str, title: &str) -> Result<(), ReportError>
 /// Fig. 7: the neural gas's error curves.
 pub fn fig7(runs: &Runs) -> Result<(), ReportError> {
     error_figure(runs, "fig7-neural-gas", "Fig. 7: neural gas, N = 300")
+}
+
+/// Beyond the paper: Fig. 7 with the centroid detector (drawn when its run is there).
+pub fn fig7_centroid(runs: &Runs) -> Result<(), ReportError> {
+    if !runs.dir("fig7-centroid").is_dir() {
+        return Ok(());
+    }
+    error_figure(
+        runs,
+        "fig7-centroid",
+        "Fig. 7 beyond the paper: neural gas, N = 300, centroid detector",
+    )
 }
 
 /// Fig. 10: the extended SOM's error curves.
@@ -144,25 +178,28 @@ pub fn fig6(runs: &Runs) -> Result<(), ReportError> {
 pub fn fig8(runs: &Runs) -> Result<(), ReportError> {
     let col = runs.trials("fig8-collective")?;
     let ind = runs.trials("fig8-independent")?;
-    let last = col.rows.len().max(1);
-    let ts: Vec<usize> = [500, 1000, 2000, 4000]
-        .into_iter()
-        .filter(|&t| t <= last)
-        .collect();
     let window = FIG8_WINDOW;
+    // The paper's t is learning steps: each run's P_t(R) at the trial after which it had
+    // completed t of them (a run that failed trials gets there later than its trial t).
+    let at_steps = |run: &super::Trials| -> Vec<(usize, usize)> {
+        [500, 1000, 2000, 4000]
+            .into_iter()
+            .filter_map(|t| run.trial_at_step(t).map(|trial| (t, trial)))
+            .collect()
+    };
     plot::save_grid(
         &[
             p_curves(
                 "Fig. 8 (a): independent output learning (lambda' = 0)",
                 &ind,
-                &ts,
+                &at_steps(&ind),
                 window,
                 20.0,
             ),
             p_curves(
                 "Fig. 8 (b): collective output learning",
                 &col,
-                &ts,
+                &at_steps(&col),
                 window,
                 20.0,
             ),
@@ -182,9 +219,26 @@ pub(super) fn final_key(k: usize) -> String {
     }
 }
 
-/// Fig. 9: the final error after the coarse move and each fine move against N.
+/// Fig. 9: the final error after the coarse move and each fine move against N, for both
+/// readings of "λ and λ' are scaled in linearly with N" side by side: the whole schedule scaled
+/// (`fig9-units`) and only the initial values (`fig9-units-initial`, drawn when its runs are
+/// there).
 pub fn fig9(runs: &Runs) -> Result<(), ReportError> {
-    let by_n = runs.by_units("fig9-units")?;
+    let mut plots = vec![fig9_plot(
+        &runs.by_units("fig9-units")?,
+        "Fig. 9: lambda, lambda' schedules x N/300 (lambda_f = N/300)",
+    )];
+    if runs.dir("fig9-units-initial").is_dir() {
+        plots.push(fig9_plot(
+            &runs.by_units("fig9-units-initial")?,
+            "Fig. 9: initial lambda, lambda' x N/300, lambda_f = 1",
+        ));
+    }
+    plot::save_grid(&plots, plots.len(), (900, 560), &runs.output("fig9-units"))
+}
+
+/// One panel of [`fig9`].
+fn fig9_plot(by_n: &[(f64, crate::experiment::RunSummary)], title: &str) -> Plot {
     let kmax = by_n
         .first()
         .map(|(_, s)| s.final_error_mm.len())
@@ -214,17 +268,14 @@ pub fn fig9(runs: &Runs) -> Result<(), ReportError> {
             },
         });
     }
-    plot::save(
-        &Plot {
-            title: "Fig. 9: final error after 4000 trials against N".into(),
-            x_label: "N (units)".into(),
-            y_label: "error (mm)".into(),
-            log_y: true,
-            series,
-            ..Default::default()
-        },
-        &runs.output("fig9-units"),
-    )
+    Plot {
+        title: title.into(),
+        x_label: "N (units)".into(),
+        y_label: "final error after 4000 trials (mm)".into(),
+        log_y: true,
+        series,
+        ..Default::default()
+    }
 }
 
 /// The coarse and one-fine-move curves of a run, in one colour.

@@ -27,5 +27,5 @@ pub use claims::Claims;
 pub use error::ReportError;
 pub use results::{read_edges, read_network, read_summary};
 pub use runs::{FIGURE_SCENARIOS, Runs};
-pub use testmove::{TestPoint, test_move_plot};
+pub use testmove::{TestPoint, test_move_plot, test_move_plot_titled};
 pub use trials::{ALPHA, Row, Trials};

@@ -5,13 +5,15 @@ use crate::experiment::RunSummary;
 use std::path::{Path, PathBuf};
 
 /// The figure scenarios, by file stem: each one's results are in `runs/<stem>/`.
-pub const FIGURE_SCENARIOS: [&str; 6] = [
+pub const FIGURE_SCENARIOS: [&str; 8] = [
     "fig7-neural-gas",
     "fig10-extended-som",
     "fig8-collective",
     "fig8-independent",
     "fig9-units",
+    "fig9-units-initial",
     "tight-cooperation",
+    "fig7-centroid",
 ];
 
 /// The output folder of the figures command: the plots and `report.md` go into `out`, the runs

@@ -2,7 +2,8 @@
 //! watched by the cameras: the image coordinates rise in 0.5-pixel plateaus, and repeating the
 //! path (five round trips) broadens the flanks only by the arm's repeatability.
 //!
-//! The move itself is measured by `crate::study` (`study::test_move`); here are its record
+//! The move itself is measured by `crate::study` (`study::test_move`, with either detector
+//! method: `study::test_move_with`); here are its record
 //! and its chart.
 
 use super::plot::{Plot, Series, Style, palette};
@@ -22,6 +23,11 @@ pub struct TestPoint {
 /// The chart of Fig. 5: the four image coordinates against the lamp's displacement (mm), each
 /// relative to the first point. Empty if there are no points.
 pub fn test_move_plot(pts: &[TestPoint]) -> Plot {
+    test_move_plot_titled(pts, "Fig. 5: straight transversal test move, 5 round trips")
+}
+
+/// [`test_move_plot`] with a title of one's own.
+pub fn test_move_plot_titled(pts: &[TestPoint], title: &str) -> Plot {
     let u0 = pts.first().map(|p| p.u).unwrap_or_else(Vector4::zeros);
     // Offsets so the four curves lie apart, as in the paper ("with arbitrary offsets").
     let series = (0..4)
@@ -36,7 +42,7 @@ pub fn test_move_plot(pts: &[TestPoint]) -> Plot {
         })
         .collect();
     Plot {
-        title: "Fig. 5: straight transversal test move, 5 round trips".into(),
+        title: title.into(),
         x_label: "displacement (mm)".into(),
         y_label: "image coordinate (pixel, arbitrary offsets)".into(),
         series,

@@ -18,6 +18,9 @@ pub struct Row {
     pub executed: String,
     pub coarse: Option<f64>,
     pub fine: Vec<Option<f64>>,
+    /// The `learning_step` column: learning steps completed before the trial (the step
+    /// clock); `None` for files written before it existed.
+    pub learning_step: Option<usize>,
 }
 
 impl Row {
@@ -75,6 +78,7 @@ impl Trials {
             });
         };
         let ce = col("executed");
+        let cl = col("learning_step");
         let cv = col("schema_version");
         let supported = crate::experiment::output::TRIALS_SCHEMA_VERSION;
         let fine_cols: Vec<usize> = (1..).map_while(|n| col(&format!("fine{n}_mm"))).collect();
@@ -119,6 +123,7 @@ impl Trials {
                     .iter()
                     .map(|&c| f.get(c).and_then(|s| num(s)))
                     .collect(),
+                learning_step: cl.and_then(|c| f.get(c)).and_then(|s| s.parse().ok()),
             });
         }
         Ok(Trials {
@@ -157,6 +162,21 @@ impl Trials {
             .rev()
             .find(|(x, _)| *x <= t as f64)
             .map(|p| p.1)
+    }
+
+    /// The trial after which `step` learning steps were completed (the paper's clock: "after
+    /// 3000 training steps"): the trial before the first one whose `learning_step` column is
+    /// at least `step`. `None` if the run never got there; for files without the column the
+    /// trial `step` itself (every trial taken as learning).
+    pub fn trial_at_step(&self, step: usize) -> Option<usize> {
+        if self.rows.iter().all(|r| r.learning_step.is_none()) {
+            return self.rows.iter().find(|r| r.trial >= step).map(|r| r.trial);
+        }
+        let k = self
+            .rows
+            .iter()
+            .position(|r| r.learning_step.is_some_and(|s| s >= step))?;
+        Some(if k == 0 { 0 } else { self.rows[k - 1].trial })
     }
 
     /// Trials in `(t - window, t]`.

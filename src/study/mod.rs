@@ -12,4 +12,4 @@ mod testmove;
 
 pub use error::{BoxedError, StudyError, TestMoveError};
 pub use figures::{FigureOptions, figures};
-pub use testmove::{default_centre, figure5, test_move};
+pub use testmove::{default_centre, figure5, test_move, test_move_with};

@@ -4,7 +4,7 @@
 //! The points are written to `<base>.csv` and plotted by `report` ([`report::figures::fig5`]).
 
 use super::{StudyError, TestMoveError};
-use crate::camera::{StereoCameras, StereoConfig};
+use crate::camera::{DetectionMethod, StereoCameras, StereoConfig};
 use crate::report::{self, TestPoint};
 use crate::rig::{Rig, RigError, move_to};
 use crate::robot::{ArmModel, Joints, MotionLimits};
@@ -26,9 +26,27 @@ pub fn test_move(
     round_trips: usize,
     seed: u64,
 ) -> Result<Vec<TestPoint>, TestMoveError> {
+    test_move_with(
+        StereoConfig::default(),
+        centre,
+        length,
+        step,
+        round_trips,
+        seed,
+    )
+}
+
+/// [`test_move`] watched by cameras of one's own (another detector method, say).
+pub fn test_move_with(
+    cameras: StereoConfig,
+    centre: &Joints,
+    length: f64,
+    step: f64,
+    round_trips: usize,
+    seed: u64,
+) -> Result<Vec<TestPoint>, TestMoveError> {
     let model = ArmModel::puma562()?;
-    let cams = StereoCameras::new(StereoConfig::default())
-        .map_err(|e| TestMoveError::Cameras(e.into()))?;
+    let cams = StereoCameras::new(cameras).map_err(|e| TestMoveError::Cameras(e.into()))?;
     let mut rig = RapierArm::new(
         model.clone(),
         SafetyChecker::new(SafetyConfig::default()),
@@ -93,13 +111,28 @@ fn test_move_csv(pts: &[TestPoint]) -> String {
     csv
 }
 
-/// Run the test move and write `<base>.csv`, then (through `report`) `<base>.png` and
-/// `<base>.svg`.
+/// Run the test move with the paper's detector and with the centroid detector (beyond the
+/// paper) and write `<base>.csv` and `<base>-centroid.csv`, then (through `report`) both side
+/// by side in `<base>.png` and `<base>.svg`. Returns the paper's detector's points.
 pub fn figure5(base: &Path) -> Result<Vec<TestPoint>, StudyError> {
     let pts = test_move(&default_centre(), 0.030, 0.0002, 5, 5)?;
-    let path = base.with_extension("csv");
-    std::fs::write(&path, test_move_csv(&pts))
-        .map_err(|source| StudyError::Write { path, source })?;
-    report::figures::fig5(base, &pts)?;
+    let mut centroid_cams = StereoConfig::default();
+    centroid_cams.detector.method = DetectionMethod::Centroid;
+    let centroid = test_move_with(centroid_cams, &default_centre(), 0.030, 0.0002, 5, 5)?;
+    let name = base
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    for (path, p) in [
+        (base.with_extension("csv"), &pts),
+        (
+            base.with_file_name(format!("{name}-centroid.csv")),
+            &centroid,
+        ),
+    ] {
+        std::fs::write(&path, test_move_csv(p))
+            .map_err(|source| StudyError::Write { path, source })?;
+    }
+    report::figures::fig5_methods(base, &pts, &centroid)?;
     Ok(pts)
 }
