@@ -11,8 +11,9 @@
 //! * the paper's qualitative claims, as assertions with the bounds documented at each one.
 //!
 //! Regenerate the references after an intended change of learning behaviour with
-//! `VISUOMOTOR_REGENERATE=1 cargo test --release --test regression` and commit them with the
-//! reason.
+//! `VISUOMOTOR_REGENERATE=1 cargo test --release --test regression -- --nocapture` and commit
+//! them with the reason; it prints, per reference and curve, the largest change and the values
+//! at trials 1000-4000 against the reference it replaces (name those claims in the commit).
 
 mod common;
 /// The differential test: a reference implementation of eqs. (2)-(21) side by side with the
@@ -78,6 +79,7 @@ fn check_reference(name: &str, t: &Trials) {
                 .join(",");
             s += "\n";
         }
+        print_changes(name, &path, &rows);
         std::fs::write(&path, s).unwrap();
         return;
     }
@@ -103,6 +105,62 @@ fn check_reference(name: &str, t: &Trials) {
                 r[0]
             );
         }
+    }
+}
+
+/// On regeneration: what changed against the reference being replaced, per curve (coarse,
+/// each fine move) the values at the claims' trials (1000, 2000, 3000, 4000 when sampled) and
+/// the largest change, so that the commit can name the claims that moved.
+fn print_changes(name: &str, path: &Path, rows: &[Vec<f64>]) {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        eprintln!("{name}: new reference ({} points)", rows.len());
+        return;
+    };
+    let old: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').filter_map(|v| v.parse().ok()).collect())
+        .collect();
+    if old.len() != rows.len() {
+        eprintln!(
+            "{name}: {} sampled points, the old reference had {}",
+            rows.len(),
+            old.len()
+        );
+    }
+    let columns = rows.first().map_or(0, |r| r.len());
+    let mut unchanged = true;
+    for c in 1..columns {
+        let label = if c == 1 {
+            "coarse".to_string()
+        } else {
+            format!("fine{}", c - 1)
+        };
+        let pairs: Vec<(f64, f64, f64)> = old
+            .iter()
+            .zip(rows)
+            .filter_map(|(o, n)| Some((n[0], *o.get(c)?, *n.get(c)?)))
+            .collect();
+        let worst = pairs
+            .iter()
+            .map(|(_, o, n)| (n - o).abs())
+            .fold(0.0, f64::max);
+        if worst < 5e-5 {
+            continue;
+        }
+        unchanged = false;
+        let at: Vec<String> = pairs
+            .iter()
+            .filter(|(t, _, _)| [1000.0, 2000.0, 3000.0, 4000.0].contains(t))
+            .map(|(t, o, n)| format!("t{t}: {o:.3} -> {n:.3}"))
+            .collect();
+        eprintln!(
+            "{name} {label}: largest change {worst:.3} mm; {}",
+            at.join(", ")
+        );
+    }
+    if unchanged {
+        eprintln!("{name}: unchanged");
     }
 }
 
