@@ -188,3 +188,56 @@ fn nearest_safe_recovers_from_a_start_outside_the_working_range() {
     );
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// Beyond the paper (issue 14): a lamp dimmed to 0.3 from the first trial, which no longer
+/// saturates. The paper's detector loses it in nearly every trial (one-pixel brightest set:
+/// "ambiguous"); the centroid detector finds it in at least 99% of the trials, and the run
+/// learns. (Measured over 10,000 poses: docs/detector.md, 0 of 20,000 views lost.)
+#[test]
+fn a_dimmed_lamp_is_found_by_the_centroid_detector() {
+    let text = |method: &str| {
+        format!(
+            "seed = 6\ntrials = 400\nfine_moves = 2\nrig = \"kinematic\"\n\
+             [cameras.detector]\nmethod = \"{method}\"\n\
+             [[events]]\nkind = \"dimming\"\nfrom_trial = 1\nfactor = 0.3\n"
+        )
+    };
+    // Trials failed because a camera did not report the lamp (`target_not_seen`, ...).
+    let lost = |s: &RunSummary| -> usize {
+        s.failed
+            .iter()
+            .filter(|(k, _)| k.ends_with("_not_seen"))
+            .map(|(_, n)| n)
+            .sum()
+    };
+    let out = common::fresh_path("visuomotor-gen", "dimmed-rectangle");
+    let rect = run(&common::scenario(&text("rectangle")), &out);
+    let _ = std::fs::remove_dir_all(&out);
+    let out = common::fresh_path("visuomotor-gen", "dimmed-centroid");
+    let cent = run(&common::scenario(&text("centroid")), &out);
+    let t = Trials::read(&out.join("trials.csv")).unwrap();
+    let _ = std::fs::remove_dir_all(&out);
+    eprintln!(
+        "rectangle failed {:?}; centroid failed {:?}",
+        rect.failed, cent.failed
+    );
+    assert!(
+        lost(&rect) * 2 > rect.trials_done,
+        "the paper's detector found the dimmed lamp: {:?}",
+        rect.failed
+    );
+    let failed: usize = cent.failed.values().sum();
+    assert!(
+        lost(&cent) * 100 <= cent.trials_done,
+        "centroid lost the lamp in {} of {} trials: {:?}",
+        lost(&cent),
+        cent.trials_done,
+        cent.failed
+    );
+    // It learns with it: the fine-move error at the end is a fraction of the start's.
+    let (start, end) = (t.average_at(1, 50).unwrap(), t.average_at(1, 400).unwrap());
+    assert!(
+        end < 0.5 * start,
+        "fine move 1: {start:.1} -> {end:.1} mm ({failed} failed)"
+    );
+}
