@@ -6,6 +6,8 @@ mod common;
 mod clock;
 #[path = "experiment/defaults.rs"]
 mod defaults;
+#[path = "experiment/evaluation.rs"]
+mod evaluation;
 #[path = "experiment/generalisation.rs"]
 mod generalisation;
 #[path = "experiment/provenance.rs"]

@@ -58,6 +58,9 @@ pub enum ExperimentError {
         #[source]
         source: Box<RigError>,
     },
+    /// The held-out evaluation could not draw its test targets.
+    #[error("evaluation: {0}")]
+    Evaluation(String),
     /// The scenario is too large for this machine (the estimate, by key).
     #[error("the scenario cannot run on this machine")]
     TooLarge(#[source] ConfigError),

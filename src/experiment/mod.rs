@@ -23,6 +23,7 @@
 //! | `trial.rs` | one trial: set-target mode, the coarse move, the fine moves, the learning step |
 //! | `policy.rs` | the [`Policy`] trait: what drives the arm; a baseline of one's own plugs in here |
 //! | `learner_policy.rs` | [`LearnerPolicy`]: the learner as the policy |
+//! | `evaluation.rs` | the held-out evaluation of `[evaluation]`: [`evaluate`], `eval.csv` |
 //! | `oracle.rs` | [`oracle::Oracle`]: the baseline that knows the true geometry |
 //! | `observer.rs` | the [`TrialObserver`] hook, [`NoObserver`], [`OnTrial`] |
 //! | `disturbance.rs` | [`Disturbances`]: the scenario's events at a trial, put into the cameras |
@@ -30,12 +31,13 @@
 //! | `observe.rs` | [`observe`]: what the cameras see where the arm is; [`lamp_at`] |
 //! | `rest.rs` | [`go_to_rest`] |
 //! | `stream.rs` | [`Stream`], [`stream_seed`]: the run's independent random streams |
-//! | `table.rs` | [`results_table`], [`sweep_table`]: `sweep.csv` |
+//! | `table.rs` | [`results_table`], [`sweep_table`]: `sweep.csv`; [`sweep_stats_table`]: `sweep-stats.csv` |
 //! | `error.rs` | [`ExperimentError`], [`PolicyError`], [`ObserveError`], [`DisturbanceError`] |
 //! | `output/` | [`output`]: the results files, the records, the moving averages, the summary |
 
 mod disturbance;
 mod error;
+mod evaluation;
 mod learner_policy;
 mod observe;
 mod observer;
@@ -52,7 +54,10 @@ mod trial;
 
 pub use disturbance::Disturbances;
 pub use error::{DisturbanceError, ExperimentError, ObserveError, PolicyError};
-pub use learner_policy::LearnerPolicy;
+pub use evaluation::{
+    EVAL_SCHEMA_VERSION, EvalConditions, eval_header, eval_row, eval_targets, evaluate,
+};
+pub use learner_policy::{FrozenPolicy, LearnerPolicy};
 pub use observe::{lamp_at, observe};
 pub use observer::{NoObserver, OnTrial, TrialObserver};
 pub use output::{ALPHA, Executed, MovePose, RunSummary, Stage, TrialRecord};
@@ -62,4 +67,6 @@ pub use rig_factory::{build_rig, build_rig_with_model};
 pub use run::{RunControl, RunOutcome, run, run_with, run_with_oracle};
 pub use start_from::{StartFrom, StartFromError, start_from};
 pub use stream::{Stream, stream_seed};
-pub use table::{SweepRow, plan_table, results_table, sweep_table};
+pub use table::{
+    SweepRow, plan_stats_table, plan_table, results_table, sweep_stats_table, sweep_table,
+};

@@ -3,6 +3,7 @@
 
 use super::disturbance::Disturbances;
 use super::error::ExperimentError;
+use super::evaluation::{EvalConditions, Evaluator};
 use super::learner_policy::LearnerPolicy;
 use super::observer::TrialObserver;
 use super::oracle;
@@ -14,7 +15,7 @@ use super::trial::TrialContext;
 use crate::camera::StereoCameras;
 use crate::learn;
 use crate::rig::Rig;
-use crate::robot::{Joints, rest_pose};
+use crate::robot::{Joints, Segment, rest_pose};
 use crate::safety::TargetSampler;
 use crate::scenario::{Event, Now, Scenario};
 use nalgebra::Vector3;
@@ -136,6 +137,12 @@ fn run_clocked(
         // Snapshot 0: the network as initialised, before the first trial.
         run.writer.snapshot(0, net)?;
     }
+    // The held-out evaluation (`[evaluation]`), of a learner only: at step 0 before the first
+    // trial, after each trial that completes a multiple of `every` learning steps, at the end.
+    let mut eval = match policy.learner() {
+        Some(_) => Evaluator::create(out, scn)?,
+        None => None,
+    };
     let mut steps = Vec::with_capacity(scn.trials);
     for t in 1..=scn.trials {
         if control.stop.load(Ordering::Relaxed) {
@@ -150,9 +157,27 @@ fn run_clocked(
         steps.push(step);
         run.segment_events(now, &mut control.observers)?;
         let offset = run.disturb(now)?;
+        if t == 1 {
+            run.evaluate(&mut eval, step, 0, policy, &offset, control.stop, false)?;
+        }
         let mut rec = run.trial(t, &offset, policy);
         rec.learning_step = step;
         run.record(t, &rec, policy, &mut control.observers)?;
+        let after = run.averages.learning_steps;
+        run.evaluate(&mut eval, after, t, policy, &offset, control.stop, false)?;
+    }
+    if !run.writer.interrupted {
+        let (after, done) = (run.averages.learning_steps, run.writer.trials_done());
+        let offset = run.applied.as_ref().map(|d| d.encoder_offset);
+        run.evaluate(
+            &mut eval,
+            after,
+            done,
+            policy,
+            &offset.unwrap_or_default(),
+            control.stop,
+            true,
+        )?;
     }
     Ok((run.finish(policy, &mut control.observers)?, steps))
 }
@@ -174,6 +199,8 @@ struct RunState<'a> {
     averages: Averages,
     /// Which of the scenario's events have fired (segment changes happen once).
     fired: Vec<bool>,
+    /// The segment changes made so far (for the evaluation's own rig).
+    segments: Vec<(Segment, f64)>,
 }
 
 impl<'a> RunState<'a> {
@@ -196,6 +223,7 @@ impl<'a> RunState<'a> {
             rest: rest_pose(),
             averages: Averages::new(scn.fine_moves),
             fired: vec![false; scn.events.len()],
+            segments: Vec::new(),
         })
     }
 
@@ -217,6 +245,7 @@ impl<'a> RunState<'a> {
             {
                 self.fired[i] = true;
                 self.rig.change_segment(*segment, delta_mm * 1e-3)?;
+                self.segments.push((*segment, delta_mm * 1e-3));
                 self.writer
                     .event(t, &format!("segment {segment:?} {delta_mm:+} mm"), true);
                 for obs in observers.iter_mut() {
@@ -241,6 +270,34 @@ impl<'a> RunState<'a> {
         Ok(offset)
     }
 
+    /// Measure the network after `step` learning steps (`trial` trials done) on the held-out
+    /// targets if it is due (`last`: at the end, due if not measured yet), under the segment
+    /// changes and the disturbances in force.
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate(
+        &self,
+        eval: &mut Option<Evaluator>,
+        step: usize,
+        trial: usize,
+        policy: &dyn Policy,
+        offset: &Vector3<f64>,
+        stop: &AtomicBool,
+        last: bool,
+    ) -> Result<(), ExperimentError> {
+        let (Some(ev), Some(net)) = (eval.as_mut(), policy.learner()) else {
+            return Ok(());
+        };
+        if ev.due(step) || (last && !ev.done(step)) {
+            let cond = EvalConditions {
+                segments: &self.segments,
+                cams: &self.cams,
+                offset,
+            };
+            ev.measure(self.scn, step, trial, net, &cond, stop)?;
+        }
+        Ok(())
+    }
+
     /// Trial `t`, failed or not.
     fn trial(&mut self, t: usize, offset: &Vector3<f64>, policy: &mut dyn Policy) -> TrialRecord {
         let mut rec = TrialRecord::new(t, self.scn.fine_moves);
@@ -253,6 +310,7 @@ impl<'a> RunState<'a> {
             scn: self.scn,
             rest: &self.rest,
             offset,
+            fixed_target: None,
         }
         .run(&mut rec);
         if let Err(failed) = result {

@@ -1,4 +1,5 @@
-//! The run's independent random streams, each seeded from the scenario seed.
+//! The run's independent random streams, each seeded from the scenario seed (the evaluation's
+//! from `[evaluation] seed`).
 
 /// Independent random streams derived from the scenario seed, so that the target sequence is
 /// the same for the learner and the oracle, whatever else draws random numbers.
@@ -7,6 +8,12 @@ pub enum Stream {
     Targets = 1,
     Cameras = 2,
     Learner = 3,
+    /// The held-out test targets of `[evaluation]`, seeded from `[evaluation] seed` (not the
+    /// run's seed: the same targets for every run of a study).
+    EvalTargets = 4,
+    /// The cameras' noise during an evaluation, seeded from `[evaluation] seed` too, so that
+    /// the training run's camera stream is never drawn from by an evaluation.
+    EvalCameras = 5,
 }
 
 /// The seed of one stream (SplitMix64 of the scenario seed and the stream number).

@@ -91,11 +91,12 @@ pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
     table
 }
 
-/// `sweep.csv` of a sweep's outcomes (matched to the plan's points by label, in the plan's
-/// order; a point without an outcome has no row), with one column per swept key.
-pub fn plan_table(plan: &crate::scenario::SweepPlan, outcomes: &[RunOutcome]) -> String {
-    let rows: Vec<SweepRow> = plan
-        .points
+/// The rows of a sweep's outcomes in the plan's order (a point without an outcome has none).
+fn plan_rows<'a>(
+    plan: &'a crate::scenario::SweepPlan,
+    outcomes: &'a [RunOutcome],
+) -> Vec<SweepRow<'a>> {
+    plan.points
         .iter()
         .filter_map(|p| {
             let (_, s, o) = outcomes.iter().find(|(label, _, _)| *label == p.label)?;
@@ -107,6 +108,119 @@ pub fn plan_table(plan: &crate::scenario::SweepPlan, outcomes: &[RunOutcome]) ->
                 oracle: o.as_ref(),
             })
         })
-        .collect();
-    sweep_table(&plan.keys, &rows)
+        .collect()
+}
+
+/// `sweep-stats.csv` of a sweep's outcomes ([`sweep_stats_table`]), in the plan's order.
+pub fn plan_stats_table(
+    plan: &crate::scenario::SweepPlan,
+    outcomes: &[RunOutcome],
+) -> Option<String> {
+    sweep_stats_table(&plan.keys, &plan_rows(plan, outcomes))
+}
+
+/// `sweep.csv` of a sweep's outcomes (matched to the plan's points by label, in the plan's
+/// order; a point without an outcome has no row), with one column per swept key.
+pub fn plan_table(plan: &crate::scenario::SweepPlan, outcomes: &[RunOutcome]) -> String {
+    sweep_table(&plan.keys, &plan_rows(plan, outcomes))
+}
+
+/// The figures of `sweep.csv` that `sweep-stats.csv` gives over seeds, by column name, and how
+/// each is read from a row (`None`: the run has no such value, e.g. no recovery within it).
+type Figure = (&'static str, fn(&SweepRow) -> Option<f64>);
+
+fn final_mm(s: &RunSummary, key: &str) -> Option<f64> {
+    s.final_error_mm.get(key).copied().flatten()
+}
+
+const STAT_FIGURES: [Figure; 8] = [
+    ("trials_done", |r| Some(r.summary.trials_done as f64)),
+    ("ok", |r| Some(r.summary.ok_trials as f64)),
+    ("failed", |r| {
+        Some(r.summary.failed.values().sum::<usize>() as f64)
+    }),
+    ("coarse_mm", |r| final_mm(r.summary, "coarse")),
+    ("fine1_mm", |r| final_mm(r.summary, "fine1")),
+    ("final_fine_mm", |r| {
+        final_mm(r.summary, &format!("fine{}", r.fine_moves))
+    }),
+    ("recovery_steps", |r| {
+        r.summary
+            .events
+            .first()
+            .and_then(|e| e.recovery_steps)
+            .map(|x| x as f64)
+    }),
+    ("oracle_fine1_mm", |r| {
+        r.oracle.and_then(|o| final_mm(o, "fine1"))
+    }),
+];
+
+/// A point's label without its seed part (`units=50_seed=3` -> `units=50`, `seed=3` -> ``).
+fn label_without_seed(label: &str) -> &str {
+    match label.rfind("seed=") {
+        Some(0) => "",
+        Some(i) if label[..i].ends_with('_') => &label[..i - 1],
+        _ => label,
+    }
+}
+
+/// `sweep-stats.csv`: for each point of a sweep over `seeds` (the rows with the same values of
+/// the swept keys), the number of seeds and, for every figure of `sweep.csv`, its mean over the
+/// seeds and the two-sided 95% Student-t interval ([`crate::stats::mean_ci95`]), with the
+/// number of seeds that have the figure (`<figure>_n`; `recovery_steps` is the first geometry
+/// event's, and a run that did not recover has none). `None` when no point has two seeds.
+pub fn sweep_stats_table(keys: &[String], rows: &[SweepRow]) -> Option<String> {
+    let mut groups: Vec<(&[String], Vec<&SweepRow>)> = Vec::new();
+    for row in rows {
+        match groups.iter_mut().find(|(v, _)| *v == row.values) {
+            Some((_, g)) => g.push(row),
+            None => groups.push((row.values, vec![row])),
+        }
+    }
+    if groups.iter().all(|(_, g)| g.len() < 2) {
+        return None;
+    }
+    let mut table = String::from("point,");
+    for k in keys {
+        table += &csv_field(k);
+        table.push(',');
+    }
+    table += "seeds,seed_list";
+    for (name, _) in STAT_FIGURES {
+        table += &format!(",{name}_mean,{name}_ci95_lo,{name}_ci95_hi,{name}_n");
+    }
+    table.push('\n');
+    let num = |x: Option<f64>| x.map(|v| format!("{v:.3}")).unwrap_or_default();
+    for (values, g) in &groups {
+        let first = g[0];
+        let point = match label_without_seed(first.label) {
+            "" => first.summary.scenario.as_str(),
+            l => l,
+        };
+        table += &csv_field(point);
+        table.push(',');
+        for v in *values {
+            table += &csv_field(v);
+            table.push(',');
+        }
+        let seeds: Vec<String> = g.iter().map(|r| r.summary.seed.to_string()).collect();
+        table += &format!("{},{}", g.len(), seeds.join(";"));
+        for (_, get) in STAT_FIGURES {
+            let v: Vec<f64> = g.iter().filter_map(|r| get(r)).collect();
+            let (mean, ci) = match crate::stats::mean_ci95(&v) {
+                Some((m, ci)) => (Some(m), ci),
+                None => (None, None),
+            };
+            table += &format!(
+                ",{},{},{},{}",
+                num(mean),
+                num(ci.map(|c| c.0)),
+                num(ci.map(|c| c.1)),
+                v.len()
+            );
+        }
+        table.push('\n');
+    }
+    Some(table)
 }

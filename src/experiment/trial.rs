@@ -63,6 +63,9 @@ pub(super) struct TrialContext<'a> {
     pub rest: &'a Joints,
     /// This trial's encoder offset (encoder drift).
     pub offset: &'a Vector3<f64>,
+    /// A target pose given in advance (the held-out evaluation's, drawn safe from the rest
+    /// pose), instead of a draw of `sampler`, which is then not used.
+    pub fixed_target: Option<Joints>,
 }
 
 impl TrialContext<'_> {
@@ -113,6 +116,9 @@ impl TrialContext<'_> {
     /// ended just above the table), the arm first goes back to its rest pose; targets whose path
     /// from the rest pose is unsafe too are drawn again.
     fn target_motion(&mut self, rec: &mut TrialRecord) -> Result<CheckedMotion, Failed> {
+        if let Some(q) = self.fixed_target {
+            return self.fixed_target_motion(&q, rec);
+        }
         let mut target_q = self.draw_target()?;
         let limits = self.rig.motion_limits();
         let here = self.rig.encoders().map_err(failed)?;
@@ -141,6 +147,30 @@ impl TrialContext<'_> {
             }
             target_q = self.draw_target()?;
         }
+    }
+
+    /// The checked motion to a target pose given in advance: from where the arm is, or else
+    /// from the rest pose (the evaluation's targets are drawn safe from there).
+    fn fixed_target_motion(
+        &mut self,
+        target_q: &Joints,
+        rec: &mut TrialRecord,
+    ) -> Result<CheckedMotion, Failed> {
+        let limits = self.rig.motion_limits();
+        let here = self.rig.encoders().map_err(failed)?;
+        if let Ok(m) = self
+            .rig
+            .safety()
+            .check(self.rig.model(), &here, target_q, &limits)
+        {
+            return Ok(m);
+        }
+        go_to_rest(self.rig, self.rest).map_err(|e| rig_failure("rest", &e, rec))?;
+        let here = self.rig.encoders().map_err(failed)?;
+        self.rig
+            .safety()
+            .check(self.rig.model(), &here, target_q, &limits)
+            .map_err(|r| rig_failure("target", &RigError::Rejected(r), rec))
     }
 
     /// One draw of the target sampler.

@@ -1,12 +1,20 @@
 //! The charts of the paper's figures, built from results read back: error curves (Figs. 7 and
 //! 10), P_t(R) curves (Fig. 8) and reference vectors on a camera plane (Fig. 6).
 
-use super::Trials;
 use super::plot::{Plot, Series, Style, palette};
+use super::{Eval, Trials};
 
 /// Error curves of one run (Figs. 7 and 10): coarse and fine moves 1..K, log scale, the oracle's
-/// fine-move-1 curve dashed, events as vertical lines.
-pub fn error_curves(title: &str, run: &Trials, oracle: Option<&Trials>, events: &[usize]) -> Plot {
+/// fine-move-1 curve dashed, events as vertical lines; with the run's held-out evaluation
+/// (`eval.csv`), its mean errors as dots in the colour of the same move, at the trial count
+/// the evaluation came after.
+pub fn error_curves(
+    title: &str,
+    run: &Trials,
+    oracle: Option<&Trials>,
+    eval: Option<&Eval>,
+    events: &[usize],
+) -> Plot {
     let mut series = vec![Series {
         label: "coarse".into(),
         points: run.moving_average(0),
@@ -23,6 +31,19 @@ pub fn error_curves(title: &str, run: &Trials, oracle: Option<&Trials>, events: 
             },
         });
     }
+    if let Some(e) = eval {
+        for n in 0..=e.fine_moves.min(run.fine_moves) {
+            series.push(Series {
+                label: match n {
+                    0 => "held-out mean: coarse".into(),
+                    n => format!("held-out mean: {n} fine"),
+                },
+                points: e.mean_curve(n),
+                color: palette(n),
+                style: Style::Points { size: 3 },
+            });
+        }
+    }
     if let Some(o) = oracle {
         series.push(Series {
             label: "oracle, 1 fine move".into(),
@@ -34,7 +55,11 @@ pub fn error_curves(title: &str, run: &Trials, oracle: Option<&Trials>, events: 
     Plot {
         title: title.into(),
         x_label: "trial".into(),
-        y_label: "moving average of the error (mm)".into(),
+        y_label: if eval.is_some() {
+            "error (mm): moving average (lines), held-out mean (dots)".into()
+        } else {
+            "moving average of the error (mm)".into()
+        },
         log_y: true,
         series,
         vlines: events

@@ -10,7 +10,59 @@ use std::path::Path;
 /// Measured values next to the paper's claims.
 #[derive(Debug, Clone, Default)]
 pub struct Claims {
+    /// Claim, the paper's value, the measured value(s): over one seed as measured, over
+    /// several as the mean and 95% interval of each measure, then the first seed's details.
     pub rows: Vec<(String, String, String)>,
+    /// The seeds the claims are measured over, the first one the figures are drawn from.
+    pub seeds: Vec<u64>,
+    /// Every measure of every claim, per seed (in the order of `seeds`).
+    pub per_seed: Vec<PerSeed>,
+}
+
+/// One measure of a claim on each seed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PerSeed {
+    pub claim: String,
+    pub measure: String,
+    pub unit: String,
+    /// One value per seed (`None`: not measured on that seed, e.g. no recovery in the run).
+    pub values: Vec<Option<f64>>,
+}
+
+/// One number behind a claim, on one seed's runs.
+#[derive(Debug, Clone, PartialEq)]
+struct Measure {
+    label: String,
+    unit: String,
+    value: Option<f64>,
+}
+
+fn measure(label: impl Into<String>, unit: &str, value: Option<f64>) -> Measure {
+    Measure {
+        label: label.into(),
+        unit: unit.into(),
+        value,
+    }
+}
+
+/// A claim measured on one seed's runs: the table's text and the numbers behind it.
+#[derive(Debug, Clone)]
+struct Measured {
+    claim: String,
+    paper: String,
+    text: String,
+    measures: Vec<Measure>,
+}
+
+impl Measured {
+    fn new((claim, paper, text): (String, String, String), measures: Vec<Measure>) -> Self {
+        Measured {
+            claim,
+            paper,
+            text,
+            measures,
+        }
+    }
 }
 
 fn fmt(x: Option<f64>, unit: &str) -> String {
@@ -18,9 +70,98 @@ fn fmt(x: Option<f64>, unit: &str) -> String {
         .unwrap_or_else(|| "n/a".into())
 }
 
-/// The claims table from the runs' results.
+/// The claims table from the runs' results (one seed).
 pub fn claims(runs: &Runs) -> Result<Claims, ReportError> {
-    let mut c = Claims::default();
+    let m = measured(runs)?;
+    Ok(Claims {
+        rows: m
+            .iter()
+            .map(|c| (c.claim.clone(), c.paper.clone(), c.text.clone()))
+            .collect(),
+        seeds: Vec::new(),
+        per_seed: Vec::new(),
+    })
+}
+
+/// The claims over several seeds, each seed's runs in its own folder (the first seed's are
+/// the ones the figures are drawn from): every measure of a claim as its mean and two-sided
+/// 95% Student-t interval over the seeds ([`crate::stats::mean_ci95`]), then the first seed's
+/// details; and every measure per seed.
+pub fn claims_over_seeds(seeds: &[(u64, Runs)]) -> Result<Claims, ReportError> {
+    let per: Vec<Vec<Measured>> = seeds
+        .iter()
+        .map(|(_, r)| measured(r))
+        .collect::<Result<_, _>>()?;
+    let Some(first) = per.first() else {
+        return Ok(Claims::default());
+    };
+    let mut c = Claims {
+        seeds: seeds.iter().map(|(s, _)| *s).collect(),
+        ..Default::default()
+    };
+    for (i, claim) in first.iter().enumerate() {
+        let mut parts = Vec::new();
+        for m in &claim.measures {
+            // The same measure on every seed (by claim and label: a sweep may differ).
+            let values: Vec<Option<f64>> = per
+                .iter()
+                .map(|p| {
+                    p.get(i)
+                        .and_then(|c| c.measures.iter().find(|x| x.label == m.label))
+                        .and_then(|x| x.value)
+                })
+                .collect();
+            parts.push(over_seeds(m, &values));
+            c.per_seed.push(PerSeed {
+                claim: claim.claim.clone(),
+                measure: m.label.clone(),
+                unit: m.unit.clone(),
+                values,
+            });
+        }
+        let text = if seeds.len() == 1 {
+            claim.text.clone()
+        } else {
+            format!(
+                "{} (mean [95% interval] over {} seeds); seed {}: {}",
+                parts.join("; "),
+                seeds.len(),
+                seeds[0].0,
+                claim.text
+            )
+        };
+        c.rows
+            .push((claim.claim.clone(), claim.paper.clone(), text));
+    }
+    Ok(c)
+}
+
+/// One measure over the seeds: `label mean [lo, hi] unit`, with how many seeds had it when not
+/// all did.
+fn over_seeds(m: &Measure, values: &[Option<f64>]) -> String {
+    let have: Vec<f64> = values.iter().flatten().copied().collect();
+    let n = values.len();
+    let unit = if m.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {}", m.unit)
+    };
+    let body = match crate::stats::mean_ci95(&have) {
+        None => "n/a".to_string(),
+        Some((mean, None)) => format!("{mean:.2}{unit}"),
+        Some((mean, Some((lo, hi)))) => format!("{mean:.2} [{lo:.2}, {hi:.2}]{unit}"),
+    };
+    let count = if have.len() < n {
+        format!(" ({} of {n} seeds)", have.len())
+    } else {
+        String::new()
+    };
+    format!("{} {body}{count}", m.label)
+}
+
+/// Every claim measured on one seed's runs.
+fn measured(runs: &Runs) -> Result<Vec<Measured>, ReportError> {
+    let mut c: Vec<Measured> = Vec::new();
     let ng = runs.trials("fig7-neural-gas")?;
     let som = runs.trials("fig10-extended-som")?;
     let ng_s = runs.summary("fig7-neural-gas")?;
@@ -34,27 +175,130 @@ pub fn claims(runs: &Runs) -> Result<Claims, ReportError> {
             .unwrap_or(t.rows.len())
     };
     let (t_ng, t_som) = (pre(&ng_s, &ng), pre(&som_s, &som));
-    c.rows.push(error_claim(
-        runs,
-        "fig7-neural-gas",
-        "Neural gas",
-        &ng,
-        t_ng,
+    for (name, learner, tr, t_pre) in [
+        ("fig7-neural-gas", "Neural gas", &ng, t_ng),
+        ("fig10-extended-som", "Extended SOM", &som, t_som),
+    ] {
+        let oracle = runs.oracle(name).and_then(|o| o.average_at(1, t_pre));
+        c.push(Measured::new(
+            error_claim(runs, name, learner, tr, t_pre),
+            vec![
+                measure("error", "mm", tr.average_at(1, t_pre)),
+                measure("oracle", "mm", oracle),
+            ],
+        ));
+    }
+    for (name, learner, s) in [
+        ("fig7-neural-gas", "Neural gas", &ng_s),
+        ("fig10-extended-som", "Extended SOM", &som_s),
+    ] {
+        if let Some(m) = held_out_claim(runs, name, learner, s)? {
+            c.push(m);
+        }
+    }
+    let rec = |s: &RunSummary| {
+        s.events
+            .first()
+            .and_then(|e| e.recovery_steps)
+            .map(|r| r as f64)
+    };
+    c.push(Measured::new(
+        readaptation_claim(&ng_s, &som_s),
+        vec![
+            measure("neural gas", "learning steps", rec(&ng_s)),
+            measure("SOM", "learning steps", rec(&som_s)),
+        ],
     ));
-    c.rows.push(error_claim(
-        runs,
-        "fig10-extended-som",
-        "Extended SOM",
-        &som,
-        t_som,
-    ));
-    c.rows.push(readaptation_claim(&ng_s, &som_s));
     let col = runs.trials("fig8-collective")?;
     let ind = runs.trials("fig8-independent")?;
-    c.rows.push(independent_claim(&col, &ind));
-    c.rows.push(units_claim(&runs.by_units("fig9-units")?));
-    c.rows.push(equivalence_claim(&ng, &som, (t_ng, t_som)));
+    let t_end = col.rows.len();
+    let bad = |tr: &Trials| 100.0 * (1.0 - tr.p_within(t_end, FIG8_WINDOW, 5.0));
+    c.push(Measured::new(
+        independent_claim(&col, &ind),
+        vec![
+            measure("independent", "%", Some(bad(&ind))),
+            measure("collective", "%", Some(bad(&col))),
+        ],
+    ));
+    let by_n = runs.by_units("fig9-units")?;
+    c.push(Measured::new(
+        units_claim(&by_n),
+        by_n.iter()
+            .map(|(n, s)| {
+                measure(
+                    format!("N={n}"),
+                    "fine moves",
+                    fine_moves_to(s, 2.0).map(|k| k as f64),
+                )
+            })
+            .collect(),
+    ));
+    let ratio = match (som.average_at(1, t_som), ng.average_at(1, t_ng)) {
+        (Some(a), Some(b)) => Some(a / b),
+        _ => None,
+    };
+    c.push(Measured::new(
+        equivalence_claim(&ng, &som, (t_ng, t_som)),
+        vec![measure("SOM / neural gas", "", ratio)],
+    ));
     Ok(c)
+}
+
+/// The held-out error (`eval.csv`) after one and after the last fine move at the last
+/// evaluation before the run's first event (or the run's last evaluation); `None` for a run
+/// without an evaluation.
+fn held_out_claim(
+    runs: &Runs,
+    name: &str,
+    learner: &str,
+    s: &RunSummary,
+) -> Result<Option<Measured>, ReportError> {
+    let Some(ev) = runs.eval(name)? else {
+        return Ok(None);
+    };
+    let before = s.events.first().map(|e| e.trial);
+    let Some(row) = ev
+        .rows
+        .iter()
+        .rev()
+        .find(|r| before.is_none_or(|t| r.trial < t))
+    else {
+        return Ok(None);
+    };
+    let k = ev.fine_moves;
+    let at = |n: usize| row.moves.get(n).copied();
+    let fmt_move = |n: usize| {
+        at(n)
+            .map(|m| {
+                format!(
+                    "{} (median {}, 90% {}, {} failed)",
+                    fmt(m.mean, "mm"),
+                    fmt(m.median, "mm"),
+                    fmt(m.p90, "mm"),
+                    m.failed
+                )
+            })
+            .unwrap_or_else(|| "n/a".into())
+    };
+    let when = if before.is_some() {
+        "before the elongation"
+    } else {
+        "at the end"
+    };
+    Ok(Some(Measured::new(
+        (
+            format!(
+                "{learner}, held-out error after 1 and {k} fine moves at step {} ({when})",
+                row.step
+            ),
+            "not in the paper (training-time curves only)".into(),
+            format!("1 fine: {}; {k} fine: {}", fmt_move(1), fmt_move(k)),
+        ),
+        vec![
+            measure("1 fine", "mm", at(1).and_then(|m| m.mean)),
+            measure(format!("{k} fine"), "mm", at(k).and_then(|m| m.mean)),
+        ],
+    )))
 }
 
 /// The error after one fine move at trial `t_pre` (just before the first event), with the
@@ -127,17 +371,20 @@ fn independent_claim(col: &Trials, ind: &Trials) -> (String, String, String) {
     )
 }
 
+/// The fine moves a run needs to reach `r` mm (its final moving averages), if any does.
+fn fine_moves_to(s: &RunSummary, r: f64) -> Option<usize> {
+    (0..s.final_error_mm.len()).find(|&k| {
+        s.final_error_mm
+            .get(&final_key(k))
+            .copied()
+            .flatten()
+            .is_some_and(|v| v <= r)
+    })
+}
+
 /// Fig. 9: the fine moves each N needs to reach 2 mm.
 fn units_claim(by_n: &[(f64, RunSummary)]) -> (String, String, String) {
-    let need = |s: &RunSummary, r: f64| {
-        (0..s.final_error_mm.len()).find(|&k| {
-            s.final_error_mm
-                .get(&final_key(k))
-                .copied()
-                .flatten()
-                .is_some_and(|v| v <= r)
-        })
-    };
+    let need = fine_moves_to;
     let fig9 = by_n
         .iter()
         .map(|(n, s)| {
@@ -219,6 +466,49 @@ pub fn write_report(out: &Path, c: &Claims) -> Result<(), ReportError> {
     let _ = writeln!(md, "| claim | paper | measured |\n|---|---|---|");
     for (a, b, m) in &c.rows {
         let _ = writeln!(md, "| {a} | {b} | {m} |");
+    }
+    if c.seeds.len() > 1 {
+        let seeds: Vec<String> = c.seeds.iter().map(|s| format!("seed {s}")).collect();
+        let _ = writeln!(
+            md,
+            "\nEach measured value is the mean and its two-sided 95% Student-t interval over \
+             the {} seeds (docs/measurement.md), then the details of seed {}, whose runs the \
+             figures show (in `runs/`; the other seeds' in `seeds/seed=<s>/runs/`).\n",
+            c.seeds.len(),
+            c.seeds[0]
+        );
+        let _ = writeln!(md, "## Per-seed values\n");
+        let _ = writeln!(
+            md,
+            "| claim | measure | {} | mean [95% interval] |\n|---|---|{}---|",
+            seeds.join(" | "),
+            "---|".repeat(seeds.len())
+        );
+        for p in &c.per_seed {
+            let vals: Vec<String> = p
+                .values
+                .iter()
+                .map(|v| v.map(|x| format!("{x:.2}")).unwrap_or_else(|| "n/a".into()))
+                .collect();
+            let m = Measure {
+                label: String::new(),
+                unit: p.unit.clone(),
+                value: None,
+            };
+            let unit = if p.unit.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", p.unit)
+            };
+            let _ = writeln!(
+                md,
+                "| {} | {}{unit} | {} | {} |",
+                p.claim,
+                p.measure,
+                vals.join(" | "),
+                over_seeds(&m, &p.values).trim_start()
+            );
+        }
     }
     let _ = writeln!(md, "\n## Figures\n");
     for (f, cap) in CAPTIONS {

@@ -30,6 +30,12 @@ pub enum ReportError {
     /// The file's header has no `trial`, `status` or `coarse_mm` column.
     #[error("{}: not a trials.csv (header {header:?})", path.display())]
     NotTrials { path: PathBuf, header: Vec<String> },
+    /// The file's header is not that of an `eval.csv`.
+    #[error("{}: not an eval.csv (header {header:?})", path.display())]
+    NotEval { path: PathBuf, header: Vec<String> },
+    /// A row of `eval.csv` whose step or trial is missing or not a number.
+    #[error("{}:{line}: bad step or trial number", path.display())]
+    EvalRow { path: PathBuf, line: usize },
     /// A row of `trials.csv` whose trial number is missing or not a number.
     #[error("{}:{line}: bad trial number", path.display())]
     TrialNumber { path: PathBuf, line: usize },

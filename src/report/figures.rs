@@ -11,7 +11,7 @@ use super::{
 };
 use std::path::{Path, PathBuf};
 
-pub use super::claims::{Claims, claims, write_report};
+pub use super::claims::{Claims, PerSeed, claims, claims_over_seeds, write_report};
 pub use super::read_summary;
 pub use super::runs::{FIGURE_SCENARIOS, Runs};
 
@@ -70,11 +70,35 @@ pub fn from_runs(runs: &Runs) -> Result<Claims, ReportError> {
     Ok(c)
 }
 
+/// Draw every figure of [`FIGURES`] from the first seed's runs, then the claims over every
+/// seed's runs ([`claims_over_seeds`]), written to the first seed's `report.md` (with the
+/// per-seed values) and returned. With one seed, the same as [`from_runs`].
+pub fn from_seeds(seeds: &[(u64, Runs)]) -> Result<Claims, ReportError> {
+    let Some((_, first)) = seeds.first() else {
+        return Ok(Claims::default());
+    };
+    if seeds.len() == 1 {
+        return from_runs(first);
+    }
+    for f in FIGURES {
+        (f.draw)(first)?;
+    }
+    let c = claims_over_seeds(seeds)?;
+    write_report(first.out(), &c)?;
+    Ok(c)
+}
+
 /// Error curves of the run `name` with its oracle and events, into `<out>/<name>`.
 fn error_figure(runs: &Runs, name: &str, title: &str) -> Result<(), ReportError> {
     let run = runs.trials(name)?;
     plot::save(
-        &error_curves(title, &run, runs.oracle(name).as_ref(), &runs.events(name)),
+        &error_curves(
+            title,
+            &run,
+            runs.oracle(name).as_ref(),
+            runs.eval(name)?.as_ref(),
+            &runs.events(name),
+        ),
         &runs.output(name),
     )
 }

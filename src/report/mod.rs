@@ -3,6 +3,7 @@
 //! (and the Fig. 5 test move) are made by `crate::study`.
 //!
 //! - `trials.rs`: `trials.csv` read back, and the paper's measures over it ([`Trials`]).
+//! - `eval.rs`: `eval.csv` read back ([`Eval`]), the held-out evaluations.
 //! - `results.rs`: `summary.json` and the network snapshots read back.
 //! - [`plot`]: plots as data, drawn into PNG and SVG.
 //! - `charts.rs`: the charts of the figures, built from results.
@@ -15,6 +16,7 @@
 mod charts;
 mod claims;
 mod error;
+mod eval;
 pub mod figures;
 pub mod plot;
 mod results;
@@ -25,6 +27,7 @@ mod trials;
 pub use charts::{error_curves, network_plot, p_curves};
 pub use claims::Claims;
 pub use error::ReportError;
+pub use eval::{Eval, EvalRow, MoveStats};
 pub use results::{read_edges, read_network, read_summary};
 pub use runs::{FIGURE_SCENARIOS, Runs};
 pub use testmove::{TestPoint, test_move_plot};

@@ -1,6 +1,6 @@
 //! The folder of the figure runs (`<out>/runs/<scenario>/`), and what the figures read from it.
 
-use super::{ReportError, Trials, read_summary};
+use super::{Eval, ReportError, Trials, read_summary};
 use crate::experiment::RunSummary;
 use std::path::{Path, PathBuf};
 
@@ -54,6 +54,16 @@ impl Runs {
     /// The oracle's `trials.csv` beside the run, if there is one.
     pub fn oracle(&self, name: &str) -> Option<Trials> {
         Trials::read(&self.dir(name).join("oracle/trials.csv")).ok()
+    }
+
+    /// The run's held-out evaluation (`eval.csv`), `None` if the run had none; a file that is
+    /// there but unreadable (an unknown schema version) is an error.
+    pub fn eval(&self, name: &str) -> Result<Option<Eval>, ReportError> {
+        let path = self.dir(name).join("eval.csv");
+        if !path.exists() {
+            return Ok(None);
+        }
+        Eval::read(&path).map(Some)
     }
 
     /// The run's `summary.json`.

@@ -38,7 +38,7 @@ pub struct Trials {
     pub rows: Vec<Row>,
 }
 
-fn split_csv(line: &str) -> Vec<String> {
+pub(super) fn split_csv(line: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut cur = String::new();
     let mut quoted = false;

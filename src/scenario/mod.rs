@@ -9,6 +9,8 @@
 //! - [`RigKind`] (`kind.rs`): which arm.
 //! - [`LearnerSection`] (`learner.rs`): `[learner]`, the learner's configuration and
 //!   [`OnRejected`], what a trial does with a refused command.
+//! - [`Evaluation`], [`Figures`] (`evaluation.rs`): `[evaluation]`, the held-out measurement
+//!   during a run; `[figures]`, the seeds of `visuomotor figures`.
 //! - [`Event`] (`event.rs`): timed events on the trial or the learning-step clock ([`When`]).
 //! - [`Sweep`], [`Grid`] (`sweep.rs`): several runs of one scenario (one key, a grid of keys,
 //!   seeds).
@@ -20,6 +22,7 @@
 
 mod budget;
 mod error;
+mod evaluation;
 mod event;
 mod kind;
 mod learner;
@@ -30,6 +33,7 @@ mod sweep;
 
 pub use budget::{MemoryEstimate, gib, physical_memory};
 pub use error::{ScenarioError, ScenarioErrorKind};
+pub use evaluation::{EVAL_EVERY, EVAL_SEED, EVAL_TARGETS, EVAL_TARGETS_MAX, Evaluation, Figures};
 pub use event::{Clock, Event, Now, When};
 pub use kind::RigKind;
 pub use learner::{LearnerSection, OnRejected};

@@ -2,6 +2,7 @@
 //! check of every value.
 
 use super::error::{ScenarioError, ScenarioErrorKind};
+use super::evaluation::{Evaluation, Figures};
 use super::event::Event;
 use super::kind::RigKind;
 use super::learner::LearnerSection;
@@ -54,6 +55,13 @@ pub struct Scenario {
     /// Several runs of this scenario: one key over its values, or a grid of keys (their
     /// cartesian product), and/or several seeds (docs/scenarios.md, `[sweep]`).
     pub sweep: Option<Sweep>,
+    /// `[evaluation]`: held-out measurement of the frozen network during the run (`eval.csv`).
+    /// Absent: no evaluation (and no trace of one in the run's files).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub evaluation: Option<Evaluation>,
+    /// `[figures]`: the seeds `visuomotor figures` runs this scenario with (ignored by `run`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub figures: Option<Figures>,
 }
 
 impl Default for Scenario {
@@ -77,6 +85,8 @@ impl Default for Scenario {
             hardware: crate::hardware::HardwareConfig::default(),
             events: Vec::new(),
             sweep: None,
+            evaluation: None,
+            figures: None,
         }
     }
 }
@@ -140,6 +150,19 @@ impl Scenario {
         }
         if let Some(sw) = &self.sweep {
             sw.validate().map_err(|e| e.under("sweep"))?;
+        }
+        if let Some(ev) = &self.evaluation {
+            ev.validate().map_err(|e| e.under("evaluation"))?;
+            if self.rig == RigKind::Hardware {
+                return Err(ConfigError::new(
+                    "evaluation",
+                    "is not possible on rig = \"hardware\": the evaluation runs on a rig of its \
+                     own, so as not to change the training rig's state, and there is one arm",
+                ));
+            }
+        }
+        if let Some(f) = &self.figures {
+            f.validate().map_err(|e| e.under("figures"))?;
         }
         Ok(())
     }

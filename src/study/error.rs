@@ -26,6 +26,17 @@ pub enum StudyError {
         #[source]
         source: BoxedError,
     },
+    /// The figure scenarios do not agree on their `[figures] seeds` (the study needs every
+    /// scenario on every seed; a scenario without `[figures]` runs its `seed` alone).
+    #[error(
+        "the figure scenarios must list the same `[figures] seeds`: {first} has {first_seeds:?}, {other} has {other_seeds:?}"
+    )]
+    Seeds {
+        first: PathBuf,
+        first_seeds: Vec<u64>,
+        other: PathBuf,
+        other_seeds: Vec<u64>,
+    },
     /// A folder could not be created.
     #[error("creating {}", path.display())]
     CreateDir {

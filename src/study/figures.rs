@@ -1,6 +1,7 @@
-//! The figure study: run the figure scenarios (each with its oracle, if it asks for one) and
-//! the Fig. 5 test move into one folder, then let `report` draw the paper's figures and write
-//! the paper-vs-measured report from the results.
+//! The figure study: run the figure scenarios (each with its oracle, if it asks for one) once
+//! per seed of their `[figures] seeds` and the Fig. 5 test move into one folder, then let
+//! `report` draw the paper's figures (from the first seed) and write the paper-vs-measured
+//! report from the results (every claim over the seeds).
 
 use super::{StudyError, figure5};
 use crate::experiment::{self, RunControl};
@@ -43,14 +44,16 @@ fn run_point(
     Ok((label.to_string(), s, o))
 }
 
-/// Run one figure scenario (with its oracle, if it asks for one) into `dir`.
+/// Run one figure scenario with `seed` (with its oracle, if it asks for one) into `dir`.
 fn run_one(
     path: &Path,
+    seed: u64,
     dir: &Path,
     opts: &FigureOptions,
     stop: &AtomicBool,
 ) -> Result<(), StudyError> {
     let mut scn = Scenario::load(path)?;
+    scn.seed = seed;
     if let Some(r) = opts.rig {
         scn.rig = r;
     }
@@ -75,10 +78,16 @@ fn run_one(
         })
         .collect::<Result<Vec<_>, _>>()?;
     if !single {
-        let table = experiment::plan_table(&scn.sweep_plan(path)?.0, &outcomes);
-        let path = dir.join("sweep.csv");
-        experiment::output::write_atomic(&path, table.as_bytes())
-            .map_err(|source| StudyError::Write { path, source })?;
+        let plan = scn.sweep_plan(path)?.0;
+        let table = experiment::plan_table(&plan, &outcomes);
+        let file = dir.join("sweep.csv");
+        experiment::output::write_atomic(&file, table.as_bytes())
+            .map_err(|source| StudyError::Write { path: file, source })?;
+        if let Some(stats) = experiment::plan_stats_table(&plan, &outcomes) {
+            let file = dir.join("sweep-stats.csv");
+            experiment::output::write_atomic(&file, stats.as_bytes())
+                .map_err(|source| StudyError::Write { path: file, source })?;
+        }
     }
     // Marks a finished scenario for `--reuse`.
     let done = dir.join("done");
@@ -86,12 +95,51 @@ fn run_one(
     Ok(())
 }
 
+/// The seeds of the study: the `[figures] seeds` of the figure scenarios, which must be the
+/// same list in each (a scenario without `[figures]` counts as its own `seed` alone).
+pub fn study_seeds(scenarios: &Path) -> Result<Vec<u64>, StudyError> {
+    let mut first: Option<(PathBuf, Vec<u64>)> = None;
+    for name in FIGURE_SCENARIOS {
+        let path = scenarios.join(format!("{name}.toml"));
+        let scn = Scenario::load(&path)?;
+        let seeds = scn.figures.map_or_else(|| vec![scn.seed], |f| f.seeds);
+        match &first {
+            None => first = Some((path, seeds)),
+            Some((p, s)) if *s != seeds => {
+                return Err(StudyError::Seeds {
+                    first: p.clone(),
+                    first_seeds: s.clone(),
+                    other: path,
+                    other_seeds: seeds,
+                });
+            }
+            Some(_) => {}
+        }
+    }
+    Ok(first.map(|f| f.1).unwrap_or_else(|| vec![1]))
+}
+
+/// The folder of one seed's runs and figures: `out` itself for the first seed (its runs in
+/// `out/runs/`, the figures drawn from them), `out/seeds/seed=<s>` for the others.
+pub fn seed_root(out: &Path, seeds: &[u64], seed: u64) -> PathBuf {
+    if seeds.first() == Some(&seed) {
+        out.to_path_buf()
+    } else {
+        out.join("seeds").join(format!("seed={seed}"))
+    }
+}
+
 /// Run everything and write the plots and `report.md`. Returns the claims table.
+///
+/// Each figure scenario runs once per seed of the study ([`study_seeds`]), the first seed's
+/// runs in `out/runs/<name>/`, the others in `out/seeds/seed=<s>/runs/<name>/`; the figures
+/// are drawn from the first seed's, the claims are given over all of them.
 pub fn figures(
     opts: &FigureOptions,
     stop: &AtomicBool,
     log: &mut dyn FnMut(&str),
 ) -> Result<Claims, StudyError> {
+    let seeds = study_seeds(&opts.scenarios)?;
     let runs = opts.out.join("runs");
     std::fs::create_dir_all(&runs).map_err(|source| StudyError::CreateDir {
         path: runs.clone(),
@@ -99,14 +147,22 @@ pub fn figures(
     })?;
     log("fig. 5: straight test move");
     figure5(&opts.out.join("fig5-test-move"))?;
-    for name in FIGURE_SCENARIOS {
-        log(&format!("running {name}"));
-        run_one(
-            &opts.scenarios.join(format!("{name}.toml")),
-            &runs.join(name),
-            opts,
-            stop,
-        )?;
+    for &seed in &seeds {
+        let root = seed_root(&opts.out, &seeds, seed);
+        for name in FIGURE_SCENARIOS {
+            log(&format!("running {name} (seed {seed})"));
+            run_one(
+                &opts.scenarios.join(format!("{name}.toml")),
+                seed,
+                &root.join("runs").join(name),
+                opts,
+                stop,
+            )?;
+        }
     }
-    Ok(report::figures::from_runs(&Runs::new(&opts.out))?)
+    let trees: Vec<(u64, Runs)> = seeds
+        .iter()
+        .map(|&s| (s, Runs::new(&seed_root(&opts.out, &seeds, s))))
+        .collect();
+    Ok(report::figures::from_seeds(&trees)?)
 }

@@ -11,5 +11,5 @@ mod figures;
 mod testmove;
 
 pub use error::{BoxedError, StudyError, TestMoveError};
-pub use figures::{FigureOptions, figures};
+pub use figures::{FigureOptions, figures, seed_root, study_seeds};
 pub use testmove::{default_centre, figure5, test_move};

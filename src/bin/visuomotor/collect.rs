@@ -5,7 +5,8 @@
 //! The points are those of `OUT/sweep-plan.json`; each point's folder holds `point.json` (its
 //! status, written when its run ends: `done`, `interrupted` or `failed` with the error),
 //! `summary.json` and, with an oracle pass, `oracle/summary.json`. A local sweep builds its
-//! `sweep.csv` with [`gather`] too, so both are the same bytes.
+//! `sweep.csv` with [`gather`] too, so both are the same bytes; and so is `sweep-stats.csv`,
+//! the mean and 95% interval over the seeds of each point, when the sweep has seeds.
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
@@ -46,6 +47,9 @@ impl PointStatus {
 /// The table of the points that have results, and every point without (index, label, reason).
 pub struct Gathered {
     pub table: String,
+    /// `sweep-stats.csv`: the mean and 95% interval over the seeds of each point, if a point
+    /// has two seeds or more.
+    pub stats: Option<String>,
     pub problems: Vec<(usize, String, String)>,
 }
 
@@ -112,15 +116,23 @@ pub fn gather(out: &Path, plan: &SweepPlan) -> Gathered {
         .collect();
     Gathered {
         table: experiment::sweep_table(&plan.keys, &rows),
+        stats: experiment::sweep_stats_table(&plan.keys, &rows),
         problems,
     }
 }
 
-/// Write `OUT/sweep.csv` from the gathered table.
+/// Write `OUT/sweep.csv` from the gathered table, and `OUT/sweep-stats.csv` for a sweep with
+/// seeds.
 pub fn write_table(out: &Path, g: &Gathered) -> Result<()> {
     let path = out.join("sweep.csv");
     experiment::output::write_atomic(&path, g.table.as_bytes())
-        .with_context(|| format!("write {}", path.display()))
+        .with_context(|| format!("write {}", path.display()))?;
+    if let Some(stats) = &g.stats {
+        let path = out.join("sweep-stats.csv");
+        experiment::output::write_atomic(&path, stats.as_bytes())
+            .with_context(|| format!("write {}", path.display()))?;
+    }
+    Ok(())
 }
 
 pub fn run(args: CollectArgs) -> Result<()> {

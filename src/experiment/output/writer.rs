@@ -109,6 +109,11 @@ impl ResultsWriter {
         })
     }
 
+    /// The trials written so far (the last one's number).
+    pub fn trials_done(&self) -> usize {
+        self.trials_done
+    }
+
     /// The output folder.
     pub fn dir(&self) -> &Path {
         &self.dir
