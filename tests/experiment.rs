@@ -8,6 +8,8 @@ mod clock;
 mod defaults;
 #[path = "experiment/evaluation.rs"]
 mod evaluation;
+#[path = "experiment/figures_seeds.rs"]
+mod figures_seeds;
 #[path = "experiment/generalisation.rs"]
 mod generalisation;
 #[path = "experiment/provenance.rs"]

@@ -13,8 +13,9 @@ pub struct Claims {
     /// Claim, the paper's value, the measured value(s): over one seed as measured, over
     /// several as the mean and 95% interval of each measure, then the first seed's details.
     pub rows: Vec<(String, String, String)>,
-    /// The seeds the claims are measured over, the first one the figures are drawn from.
-    pub seeds: Vec<u64>,
+    /// The runs of the study the claims are measured over (`seed 1`, or `run 2` when the
+    /// scenarios' seeds differ), the first one the figures are drawn from.
+    pub seeds: Vec<String>,
     /// Every measure of every claim, per seed (in the order of `seeds`).
     pub per_seed: Vec<PerSeed>,
 }
@@ -87,7 +88,7 @@ pub fn claims(runs: &Runs) -> Result<Claims, ReportError> {
 /// the ones the figures are drawn from): every measure of a claim as its mean and two-sided
 /// 95% Student-t interval over the seeds ([`crate::stats::mean_ci95`]), then the first seed's
 /// details; and every measure per seed.
-pub fn claims_over_seeds(seeds: &[(u64, Runs)]) -> Result<Claims, ReportError> {
+pub fn claims_over_seeds(seeds: &[(String, Runs)]) -> Result<Claims, ReportError> {
     let per: Vec<Vec<Measured>> = seeds
         .iter()
         .map(|(_, r)| measured(r))
@@ -96,7 +97,7 @@ pub fn claims_over_seeds(seeds: &[(u64, Runs)]) -> Result<Claims, ReportError> {
         return Ok(Claims::default());
     };
     let mut c = Claims {
-        seeds: seeds.iter().map(|(s, _)| *s).collect(),
+        seeds: seeds.iter().map(|(s, _)| s.clone()).collect(),
         ..Default::default()
     };
     for (i, claim) in first.iter().enumerate() {
@@ -123,7 +124,7 @@ pub fn claims_over_seeds(seeds: &[(u64, Runs)]) -> Result<Claims, ReportError> {
             claim.text.clone()
         } else {
             format!(
-                "{} (mean [95% interval] over {} seeds); seed {}: {}",
+                "{} (mean [95% interval] over {} seeds); {}: {}",
                 parts.join("; "),
                 seeds.len(),
                 seeds[0].0,
@@ -468,12 +469,13 @@ pub fn write_report(out: &Path, c: &Claims) -> Result<(), ReportError> {
         let _ = writeln!(md, "| {a} | {b} | {m} |");
     }
     if c.seeds.len() > 1 {
-        let seeds: Vec<String> = c.seeds.iter().map(|s| format!("seed {s}")).collect();
+        let seeds = &c.seeds;
         let _ = writeln!(
             md,
             "\nEach measured value is the mean and its two-sided 95% Student-t interval over \
-             the {} seeds (docs/measurement.md), then the details of seed {}, whose runs the \
-             figures show (in `runs/`; the other seeds' in `seeds/seed=<s>/runs/`).\n",
+             the {} seeds (docs/measurement.md), then the details of {}, whose runs the \
+             figures show (in `runs/`; run k's in `seeds/<k>/runs/`, each figure scenario with \
+             the k-th seed of its `[figures] seeds`).\n",
             c.seeds.len(),
             c.seeds[0]
         );

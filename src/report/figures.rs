@@ -73,7 +73,7 @@ pub fn from_runs(runs: &Runs) -> Result<Claims, ReportError> {
 /// Draw every figure of [`FIGURES`] from the first seed's runs, then the claims over every
 /// seed's runs ([`claims_over_seeds`]), written to the first seed's `report.md` (with the
 /// per-seed values) and returned. With one seed, the same as [`from_runs`].
-pub fn from_seeds(seeds: &[(u64, Runs)]) -> Result<Claims, ReportError> {
+pub fn from_seeds(seeds: &[(String, Runs)]) -> Result<Claims, ReportError> {
     let Some((_, first)) = seeds.first() else {
         return Ok(Claims::default());
     };

@@ -26,10 +26,12 @@ pub enum StudyError {
         #[source]
         source: BoxedError,
     },
-    /// The figure scenarios do not agree on their `[figures] seeds` (the study needs every
-    /// scenario on every seed; a scenario without `[figures]` runs its `seed` alone).
+    /// The figure scenarios list different numbers of `[figures] seeds` (run `k` of the study
+    /// runs each with its `k`-th seed; a scenario without `[figures]` has its `seed` alone).
     #[error(
-        "the figure scenarios must list the same `[figures] seeds`: {first} has {first_seeds:?}, {other} has {other_seeds:?}"
+        "the figure scenarios must list as many `[figures] seeds` each: {} has {first_seeds:?}, {} has {other_seeds:?}",
+        first.display(),
+        other.display()
     )]
     Seeds {
         first: PathBuf,

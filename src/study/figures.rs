@@ -95,51 +95,65 @@ fn run_one(
     Ok(())
 }
 
-/// The seeds of the study: the `[figures] seeds` of the figure scenarios, which must be the
-/// same list in each (a scenario without `[figures]` counts as its own `seed` alone).
-pub fn study_seeds(scenarios: &Path) -> Result<Vec<u64>, StudyError> {
-    let mut first: Option<(PathBuf, Vec<u64>)> = None;
+/// The seeds of the study: for each figure scenario (in [`FIGURE_SCENARIOS`] order), its
+/// `[figures] seeds` (a scenario without `[figures]` counts as its own `seed` alone). Every
+/// list must be as long as the others: run `k` of the study runs each scenario with the `k`-th
+/// seed of its list.
+pub fn study_seeds(scenarios: &Path) -> Result<Vec<(PathBuf, Vec<u64>)>, StudyError> {
+    let mut out: Vec<(PathBuf, Vec<u64>)> = Vec::new();
     for name in FIGURE_SCENARIOS {
         let path = scenarios.join(format!("{name}.toml"));
         let scn = Scenario::load(&path)?;
         let seeds = scn.figures.map_or_else(|| vec![scn.seed], |f| f.seeds);
-        match &first {
-            None => first = Some((path, seeds)),
-            Some((p, s)) if *s != seeds => {
-                return Err(StudyError::Seeds {
-                    first: p.clone(),
-                    first_seeds: s.clone(),
-                    other: path,
-                    other_seeds: seeds,
-                });
-            }
-            Some(_) => {}
+        if let Some((p, s)) = out.first()
+            && s.len() != seeds.len()
+        {
+            return Err(StudyError::Seeds {
+                first: p.clone(),
+                first_seeds: s.clone(),
+                other: path,
+                other_seeds: seeds,
+            });
         }
+        out.push((path, seeds));
     }
-    Ok(first.map(|f| f.1).unwrap_or_else(|| vec![1]))
+    Ok(out)
 }
 
-/// The folder of one seed's runs and figures: `out` itself for the first seed (its runs in
-/// `out/runs/`, the figures drawn from them), `out/seeds/seed=<s>` for the others.
-pub fn seed_root(out: &Path, seeds: &[u64], seed: u64) -> PathBuf {
-    if seeds.first() == Some(&seed) {
+/// The folder of run `k` (0-based) of the study: `out` itself for the first (its runs in
+/// `out/runs/`, the figures drawn from them), `out/seeds/<k + 1>` for the others.
+pub fn seed_root(out: &Path, k: usize) -> PathBuf {
+    if k == 0 {
         out.to_path_buf()
     } else {
-        out.join("seeds").join(format!("seed={seed}"))
+        out.join("seeds").join((k + 1).to_string())
+    }
+}
+
+/// The label of run `k` of the study in the claims table: `seed S` when every scenario has
+/// the same `k`-th seed, else `run k+1`.
+fn seed_label(seeds: &[(PathBuf, Vec<u64>)], k: usize) -> String {
+    let first = seeds.first().map(|s| s.1[k]);
+    if seeds.iter().all(|s| Some(s.1[k]) == first) {
+        format!("seed {}", first.unwrap_or_default())
+    } else {
+        format!("run {}", k + 1)
     }
 }
 
 /// Run everything and write the plots and `report.md`. Returns the claims table.
 ///
-/// Each figure scenario runs once per seed of the study ([`study_seeds`]), the first seed's
-/// runs in `out/runs/<name>/`, the others in `out/seeds/seed=<s>/runs/<name>/`; the figures
-/// are drawn from the first seed's, the claims are given over all of them.
+/// Each figure scenario runs once per seed of its `[figures] seeds` ([`study_seeds`]): run
+/// `k` of the study (each scenario with its `k`-th seed) into [`seed_root`]`/runs/<name>/`,
+/// the first one into `out/runs/`; the figures are drawn from the first run, the claims are
+/// given over all of them.
 pub fn figures(
     opts: &FigureOptions,
     stop: &AtomicBool,
     log: &mut dyn FnMut(&str),
 ) -> Result<Claims, StudyError> {
     let seeds = study_seeds(&opts.scenarios)?;
+    let n = seeds.first().map_or(1, |s| s.1.len());
     let runs = opts.out.join("runs");
     std::fs::create_dir_all(&runs).map_err(|source| StudyError::CreateDir {
         path: runs.clone(),
@@ -147,22 +161,16 @@ pub fn figures(
     })?;
     log("fig. 5: straight test move");
     figure5(&opts.out.join("fig5-test-move"))?;
-    for &seed in &seeds {
-        let root = seed_root(&opts.out, &seeds, seed);
-        for name in FIGURE_SCENARIOS {
+    for k in 0..n {
+        let root = seed_root(&opts.out, k);
+        for (name, (path, list)) in FIGURE_SCENARIOS.iter().zip(&seeds) {
+            let seed = list[k];
             log(&format!("running {name} (seed {seed})"));
-            run_one(
-                &opts.scenarios.join(format!("{name}.toml")),
-                seed,
-                &root.join("runs").join(name),
-                opts,
-                stop,
-            )?;
+            run_one(path, seed, &root.join("runs").join(name), opts, stop)?;
         }
     }
-    let trees: Vec<(u64, Runs)> = seeds
-        .iter()
-        .map(|&s| (s, Runs::new(&seed_root(&opts.out, &seeds, s))))
+    let trees: Vec<(String, Runs)> = (0..n)
+        .map(|k| (seed_label(&seeds, k), Runs::new(&seed_root(&opts.out, k))))
         .collect();
     Ok(report::figures::from_seeds(&trees)?)
 }
