@@ -195,6 +195,13 @@ impl Evaluator {
         let Some(eval) = scn.evaluation.clone() else {
             return Ok(None);
         };
+        if scn.rig == crate::scenario::RigKind::Hardware {
+            // Checked on reading too; this is for a scenario changed in code (`--rig`).
+            return Err(ExperimentError::Evaluation(
+                "[evaluation] is not possible on rig = \"hardware\": it needs a rig of its own"
+                    .into(),
+            ));
+        }
         let path = dir.join("eval.csv");
         let io = |source| ExperimentError::Io {
             path: path.clone(),
