@@ -6,6 +6,10 @@ mod common;
 mod clock;
 #[path = "experiment/defaults.rs"]
 mod defaults;
+#[path = "experiment/evaluation.rs"]
+mod evaluation;
+#[path = "experiment/figures_seeds.rs"]
+mod figures_seeds;
 #[path = "experiment/generalisation.rs"]
 mod generalisation;
 #[path = "experiment/provenance.rs"]

@@ -26,6 +26,19 @@ pub enum StudyError {
         #[source]
         source: BoxedError,
     },
+    /// The figure scenarios list different numbers of `[figures] seeds` (run `k` of the study
+    /// runs each with its `k`-th seed; a scenario without `[figures]` has its `seed` alone).
+    #[error(
+        "the figure scenarios must list as many `[figures] seeds` each: {} has {first_seeds:?}, {} has {other_seeds:?}",
+        first.display(),
+        other.display()
+    )]
+    Seeds {
+        first: PathBuf,
+        first_seeds: Vec<u64>,
+        other: PathBuf,
+        other_seeds: Vec<u64>,
+    },
     /// A folder could not be created.
     #[error("creating {}", path.display())]
     CreateDir {
