@@ -18,12 +18,16 @@
   0 0 1; joint i+1 sits at xyz="a_i 0 d_i" rpy="alpha_i 0 0" in link i.
 
   Dynamics: masses, centres of mass and principal inertias of Armstrong, Khatib & Burdick (1986)
-  as tabulated in Corke's toolbox, moved from DH frame i into link i's frame
-  (COM: Tz(d) Tx(a) Rx(alpha) r; inertia: Rx(alpha) I Rx(alpha)^T). The published table gives
-  link 1 only its axial inertia (Izz = 0.35 kg m^2) and no mass, since gravity does no work on
-  it; a simulator needs a mass, so link 1 carries a nominal 10 kg at a point on its own axis,
-  which changes neither any gravity torque nor the axial inertia. Small positive inertias
-  (1e-3 kg m^2) replace the zero off-axis ones of link 1 for the same reason.
+  as tabulated in Corke's toolbox (mdl_puma560 for the standard-DH frames, mdl_puma560akb for
+  AKB's own modified-DH table), moved from DH frame i into link i's frame
+  (COM: Tz(d) Tx(a) Rx(alpha) r; inertia: Rx(alpha) I Rx(alpha)^T). Every link's principal
+  inertias are positive and satisfy the triangle inequality (each at most the sum of the other
+  two: the second moments sum(m x^2), sum(m y^2), sum(m z^2) of a real body are not negative);
+  tests/robot.rs checks it, and MuJoCo refuses a file that breaks it. Where the tables do not
+  give such a body (links 1 and 3) the comment at the link says what replaces them and why.
+  The published table gives link 1 only its axial inertia (Izz = 0.35 kg m^2) and no mass,
+  since gravity does no work on it; a simulator needs a mass, so link 1 carries a nominal 10 kg
+  at a point on its own axis, which changes neither any gravity torque nor the axial inertia.
   Joint effort and velocity limits: the commonly cited peak torques (97.6, 186.4, 89.4, 24.2,
   20.1, 21.3 N m) and joint speeds (about 1.9, 1.5, 2.4, 5.3, 5.1, 5.7 rad/s).
 
@@ -36,11 +40,14 @@
   Collision geometry: cylinders, boxes and spheres that follow the real links, slightly generous.
 -->
 <robot name="puma562">
+  <!-- base_link: the pedestal (ours; fixed to the world, so its inertia moves nothing). A
+       thin-walled tube of 30 kg with the pedestal's radius r = 0.12 m and height h = 0.56 m:
+       Ixx = Iyy = m (r^2 / 2 + h^2 / 12) = 1.0 kg m^2, Izz = m r^2 = 0.432 kg m^2. -->
   <link name="base_link">
     <inertial>
       <origin xyz="0 0 0.28" rpy="0 0 0"/>
       <mass value="30.0"/>
-      <inertia ixx="1.0" ixy="0" ixz="0" iyy="1.0" iyz="0" izz="0.5"/>
+      <inertia ixx="1.0" ixy="0" ixz="0" iyy="1.0" iyz="0" izz="0.432"/>
     </inertial>
     <collision name="pedestal">
       <origin xyz="0 0 0.28" rpy="0 0 0"/>
@@ -56,11 +63,17 @@
     <limit lower="-2.7925268" upper="2.7925268" effort="97.6" velocity="1.9"/>
   </joint>
 
+  <!-- link1: the turret. Izz = 0.35 kg m^2 about joint 1 is AKB's; the table has no transverse
+       inertias (joint 1's axis is fixed and vertical, so they never enter the dynamics). They
+       were 0.001 here, which no body has: Ixx + Iyy >= Izz for any mass distribution. Now those
+       of a uniform solid cylinder coaxial with joint 1, of the nominal 10 kg and the turret's
+       height h = 0.17 m, whose radius r = sqrt(2 Izz / m) = 0.2646 m gives the published Izz:
+       Ixx = Iyy = m (3 r^2 + h^2) / 12 = 10 (3 * 0.07 + 0.0289) / 12 = 0.199 kg m^2. -->
   <link name="link1">
     <inertial>
       <origin xyz="0 0 0.6718" rpy="0 0 0"/>
       <mass value="10.0"/>
-      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.35"/>
+      <inertia ixx="0.199" ixy="0" ixz="0" iyy="0.199" iyz="0" izz="0.35"/>
     </inertial>
     <collision name="turret">
       <origin xyz="0 0 0.655" rpy="0 0 0"/>
@@ -101,12 +114,21 @@
     <limit lower="-3.9269908" upper="0.7853982" effort="89.4" velocity="2.4"/>
   </joint>
 
-  <!-- link3: the forearm; its frame is at the elbow, the forearm runs along +y. -->
+  <!-- link3: the forearm; its frame is at the elbow, the forearm runs along +y.
+       Inertias of AKB's own table (Corke's mdl_puma560akb, modified-DH frame 3): 0.066 across
+       the forearm, 0.0125 about its axis, 0.066 about joint 3's axis. Corke's standard-DH table
+       (mdl_puma560) gives 0.086 for the last, which we had: with the other two that is no body
+       (0.066 + 0.0125 < 0.086, i.e. sum(m z^2) = (Ixx + Iyy - Izz) / 2 = -0.00375 kg m^2 along
+       joint 3's axis). AKB's values are a body of revolution about the forearm's axis: equal
+       transverse inertias, sum(m x^2) = sum(m z^2) = 0.00625 kg m^2 (an rms radius of 36 mm),
+       and sum(m y^2) = 0.0598 kg m^2 along it, that of a uniform rod of 4.8 kg and
+       sqrt(12 * 0.0598 / 4.8) = 0.39 m, the forearm's length (0.4318 m wrist offset, 0.38 m
+       collision cylinder). -->
   <link name="link3">
     <inertial>
       <origin xyz="0 0.070 0.16415" rpy="0 0 0"/>
       <mass value="4.8"/>
-      <inertia ixx="0.066" ixy="0" ixz="0" iyy="0.0125" iyz="0" izz="0.086"/>
+      <inertia ixx="0.066" ixy="0" ixz="0" iyy="0.0125" iyz="0" izz="0.066"/>
     </inertial>
     <collision name="elbow_hub">
       <origin xyz="0 0 0.12" rpy="0 0 0"/>

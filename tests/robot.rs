@@ -27,6 +27,82 @@ fn urdf_kinematics_equals_standard_dh() {
     }
 }
 
+/// Why a link's `<inertial>` cannot belong to a rigid body, or None if it can: the mass must be
+/// positive and finite, and the principal inertias (eigenvalues of the tensor at the centre of
+/// mass) positive, each at most the sum of the other two (the triangle inequality: the second
+/// moments sum(m x^2) = (Iyy + Izz - Ixx) / 2 etc. of a real body are not negative).
+fn inertial_fault(i: &urdf_rs::Inertial) -> Option<String> {
+    let m = i.mass.value;
+    if !(m.is_finite() && m > 0.0) {
+        return Some(format!("mass {m} kg"));
+    }
+    let t = &i.inertia;
+    let tensor = nalgebra::Matrix3::new(
+        t.ixx, t.ixy, t.ixz, //
+        t.ixy, t.iyy, t.iyz, //
+        t.ixz, t.iyz, t.izz,
+    );
+    if !tensor.iter().all(|v| v.is_finite()) {
+        return Some(format!("non-finite inertia {tensor:?}"));
+    }
+    let p = tensor.symmetric_eigenvalues();
+    if let Some(k) = (0..3).find(|&k| p[k] <= 0.0) {
+        return Some(format!("principal inertia {:.3e} kg m^2 is not positive", p[k]));
+    }
+    for k in 0..3 {
+        let others = p[(k + 1) % 3] + p[(k + 2) % 3];
+        if p[k] > others * (1.0 + 1e-12) {
+            return Some(format!(
+                "principal inertias {:.4e}, {:.4e}, {:.4e} kg m^2: {:.4e} exceeds the sum of the \
+                 other two ({others:.4e})",
+                p[0], p[1], p[2], p[k]
+            ));
+        }
+    }
+    None
+}
+
+#[test]
+fn every_link_is_a_physical_rigid_body() {
+    let path = visuomotor::robot::default_urdf_path();
+    let robot = urdf_rs::read_file(&path).unwrap();
+    assert!(robot.links.len() >= 9, "{} links", robot.links.len());
+    let faults: Vec<String> = robot
+        .links
+        .iter()
+        .filter_map(|l| inertial_fault(&l.inertial).map(|f| format!("{}: {f}", l.name)))
+        .collect();
+    assert!(faults.is_empty(), "{}: {faults:#?}", path.display());
+    // The check itself can fail: the inertias this file had before (link 1's transverse 0.001
+    // against 0.35 axial, link 3's 0.066 + 0.0125 < 0.086), a negative one and no mass.
+    let inertial = |m: f64, ixx: f64, iyy: f64, izz: f64| urdf_rs::Inertial {
+        mass: urdf_rs::Mass { value: m },
+        inertia: urdf_rs::Inertia {
+            ixx,
+            iyy,
+            izz,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    for bad in [
+        inertial(10.0, 0.001, 0.001, 0.35),
+        inertial(4.8, 0.066, 0.0125, 0.086),
+        inertial(1.0, 0.01, -0.001, 0.01),
+        inertial(0.0, 0.01, 0.01, 0.01),
+    ] {
+        assert!(inertial_fault(&bad).is_some(), "{bad:?} accepted");
+    }
+    // A rotated tensor is checked by its principal values, not its diagonal: principal
+    // (0.02, 0.1, 0.13) is no body (0.13 > 0.02 + 0.1), yet turned 45 degrees about y its
+    // diagonal (0.075, 0.1, 0.075) passes the triangle test; (0.02, 0.1, 0.11) is a body.
+    for (big, ok) in [(0.13, false), (0.11, true)] {
+        let mut t = inertial(1.0, (0.02 + big) / 2.0, 0.1, (0.02 + big) / 2.0);
+        t.inertia.ixz = (big - 0.02) / 2.0;
+        assert_eq!(inertial_fault(&t).is_none(), ok, "{t:?}");
+    }
+}
+
 #[test]
 fn forward_kinematics_agrees_with_multibody_in_200_poses() {
     let model = ArmModel::puma562().unwrap();
