@@ -47,7 +47,10 @@ fn inertial_fault(i: &urdf_rs::Inertial) -> Option<String> {
     }
     let p = tensor.symmetric_eigenvalues();
     if let Some(k) = (0..3).find(|&k| p[k] <= 0.0) {
-        return Some(format!("principal inertia {:.3e} kg m^2 is not positive", p[k]));
+        return Some(format!(
+            "principal inertia {:.3e} kg m^2 is not positive",
+            p[k]
+        ));
     }
     for k in 0..3 {
         let others = p[(k + 1) % 3] + p[(k + 2) % 3];

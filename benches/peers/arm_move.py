@@ -9,8 +9,10 @@ multibody (the defaults of `[servo]` and `[motion]`, docs/scenarios.md):
             fixed base, the URDF's inertials and joint limits, fixed joints fused as MuJoCo does
             for URDF). In memory only, on the spec: the wrist joints 4-6 are deleted, which welds
             links 4-6 rigidly at wrist angle 0 (our arm locks them structurally at the model's
-            wrist angles, 0 by default, so it has 3 degrees of freedom too); contacts are off (our
-            arm has no colliders); three position actuators are added.
+            wrist angles, 0 by default, so it has 3 degrees of freedom too), and MuJoCo's
+            compiler then fuses links 4-6, gripper and lamp into link 3 (fusestatic, its URDF
+            default: 4 bodies where our rapier multibody keeps 9); contacts are off (our arm has
+            no colliders); three position actuators are added.
   servos:   joints 1-3, torque = k (target - q) - d qdot, clamped to the peak torques
             (97.6, 186.4, 89.4 N m), k = (2e4, 4e4, 1.5e4) N m/rad, d = 2 sqrt(k I) with
             I = (3, 4, 0.8) kg m^2 (critical damping as ServoConfig::damping); the target is the
@@ -30,7 +32,8 @@ motion against the safety zones before it starts and watches every cycle (the ki
 of the same bench, 45 us, is that check); this side does no safety work.
 
 Prints `move_1rad/rapier <nanoseconds per move>` and, on stderr, the cycles per move, the final
-error and the share of the time spent inside mj_step.
+error and the share of the time spent inside mj_step. `arm_move.py --steps N` only makes N
+physics steps (for instruction counts under valgrind, docs/performance.md).
 """
 
 import math
@@ -196,6 +199,13 @@ def bench(rounds=15, moves_per_round=10):
 
 
 def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "--steps":
+        # For instruction counts (docs/performance.md): N physics steps of the servoed arm.
+        arm = Arm(REST.copy())
+        arm.d.ctrl[:] = REST + 0.3
+        for _ in range(int(sys.argv[2])):
+            mujoco.mj_step(arm.m, arm.d)
+        return
     print(f"move_1rad/rapier {bench():.0f}", flush=True)
 
 
