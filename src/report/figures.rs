@@ -295,7 +295,7 @@ fn fig9_plot(by_n: &[(f64, crate::experiment::RunSummary)], title: &str) -> Plot
     Plot {
         title: title.into(),
         x_label: "N (units)".into(),
-        y_label: "final error after 4000 trials (mm)".into(),
+        y_label: "final error, moving average at the last trial (mm)".into(),
         log_y: true,
         series,
         ..Default::default()
