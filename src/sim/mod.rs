@@ -6,6 +6,7 @@
 mod kinematic_arm;
 mod rapier_arm;
 mod servo;
+mod weld;
 
 pub use kinematic_arm::KinematicArm;
 pub use rapier_arm::RapierArm;

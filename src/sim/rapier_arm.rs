@@ -1,7 +1,8 @@
 //! The rapier3d multibody PUMA: loaded from the URDF as a fixed-base multibody with gravity;
 //! joints 1-3 driven by position servos (force-based rapier joint motors with stiffness, damping
 //! and the drives' torque limits, plus an integral term that carries the gravity load as a real
-//! PUMA servo card's PID does); wrist joints 4-6 locked structurally at the model's wrist angles.
+//! PUMA servo card's PID does); wrist joints 4-6 held rigid at the model's wrist angles. The
+//! rigid end of the arm (links 3-6, gripper and lamp) is one rapier body ([`super::weld`]).
 //!
 //! A move sends the trajectory's setpoints every 20 ms control cycle (the RCCL cycle); the physics
 //! steps at a finer rate in between. A move ends when the arm has settled — every joint within
@@ -9,6 +10,7 @@
 //! [`RigError::Timeout`].
 
 use super::ServoConfig;
+use super::weld::{self, CARRIER, Weld};
 use crate::rig::{MoveReport, Rig, RigError, verify_fresh};
 use crate::robot::trajectory::CONTROL_CYCLE;
 use crate::robot::{
@@ -28,10 +30,10 @@ pub struct RapierArm {
     handle: MultibodyJointHandle,
     /// Multibody link ids of joints 1-3.
     joint_links: [usize; 3],
-    /// Multibody link id of each joint in [`JOINT_NAMES`].
-    chain_links: [usize; 8],
-    /// Rigid-body handle of each link in [`LINK_NAMES`].
-    bodies: [RigidBodyHandle; 9],
+    /// Rigid-body handle of links 0-3 of [`LINK_NAMES`]; link 3 carries the rest.
+    bodies: [RigidBodyHandle; CARRIER + 1],
+    /// Links 4-6, gripper and lamp as part of link 3's body.
+    weld: Weld,
     model: ArmModel,
     safety: SafetyChecker,
     limits: MotionLimits,
@@ -67,21 +69,23 @@ impl RapierArm {
             RigError::Rejected(crate::safety::Rejection::joint_limit(e.to_string(), 0.0))
         })?;
         let path = model.source().to_path_buf();
-        let (mut urdf, robot) = load_urdf(&path)?;
-        let names = ChainIndices::find(&urdf, &robot, &path)?;
-        hold_wrist_and_apply_changes(&mut urdf, &model, &names.joint_of_name);
+        let robot = read_urdf(&path)?;
+        let weld = Weld::new(&robot, &model, &path)?;
+        let cut = weld::cut(&robot);
+        let mut urdf = load_urdf(&cut, &path);
+        let names = ChainIndices::find(&urdf, &cut, &path)?;
+        apply_changes(&mut urdf, &model, &names.joint_of_name);
+        urdf.links[names.link_of_name[CARRIER]]
+            .body
+            .set_additional_mass_properties(weld.body().mass_properties(), false);
         let built = build_world(urdf, &servo, &names, &path)?;
 
         let mut arm = RapierArm {
             world: built.world,
             handle: built.handle,
-            joint_links: [
-                built.chain_links[0],
-                built.chain_links[1],
-                built.chain_links[2],
-            ],
-            chain_links: built.chain_links,
+            joint_links: built.joint_links,
             bodies: built.bodies,
+            weld,
             model,
             safety,
             limits,
@@ -239,10 +243,19 @@ impl RapierArm {
         }
     }
 
-    /// Position of a link frame (m, base frame), read from the multibody.
+    /// Position of a link frame (m, base frame), read from the multibody: links 0-3 are its
+    /// bodies, the others sit at their fixed offsets in link 3's.
     pub fn link_position(&self, link: usize) -> Point3<f64> {
-        let t = self.world.bodies[self.bodies[link]].translation();
-        Point3::new(t.x as f64, t.y as f64, t.z as f64)
+        let body = |l: usize| -> Isometry3<f64> {
+            let pose: Isometry3<f32> = (*self.world.bodies[self.bodies[l]].position()).into();
+            pose.cast::<f64>()
+        };
+        let pose = if link <= CARRIER {
+            body(link)
+        } else {
+            body(CARRIER) * self.weld.offset(link)
+        };
+        Point3::from(pose.translation.vector)
     }
 
     /// Place the joints at `q` exactly (no dynamics) and return the multibody's lamp position:
@@ -326,15 +339,27 @@ impl Rig for RapierArm {
     }
     fn change_segment(&mut self, segment: Segment, delta: f64) -> Result<GeometryChange, RigError> {
         let change = self.model.change_segment(segment, delta)?;
-        let (mb, _) = self
-            .world
-            .multibody_joints
-            .get_mut(self.handle)
-            .expect("multibody");
-        let link = mb.link_mut(self.chain_links[change.joint]).expect("link");
-        link.joint.data.local_frame1.translation = to_pose(&change.new_origin).translation;
-        mb.forward_kinematics(&self.world.bodies, true);
-        mb.update_rigid_bodies(&mut self.world.bodies, true);
+        if weld::welded_joint(change.joint) {
+            // The segment lies in the welded body: its mass moves, the joints do not.
+            self.weld.update(&self.model);
+            let body = self
+                .world
+                .bodies
+                .get_mut(self.bodies[CARRIER])
+                .expect("link 3 body");
+            body.set_additional_mass_properties(self.weld.body().mass_properties(), true);
+            body.recompute_mass_properties_from_colliders(&self.world.colliders);
+        } else {
+            let (mb, _) = self
+                .world
+                .multibody_joints
+                .get_mut(self.handle)
+                .expect("multibody");
+            let link = mb.link_mut(self.joint_links[change.joint]).expect("link");
+            link.joint.data.local_frame1.translation = to_pose(&change.new_origin).translation;
+            mb.forward_kinematics(&self.world.bodies, true);
+            mb.update_rigid_bodies(&mut self.world.bodies, true);
+        }
         // Let the servos take up the new load.
         let target = self.setpoint;
         self.settle(&target, self.servo.settle_timeout)?;
@@ -346,15 +371,27 @@ impl Rig for RapierArm {
 }
 
 /// A structural problem of the URDF at `path`, found while loading it into rapier.
-fn structure(path: &Path, problem: String) -> RigError {
+pub(super) fn structure(path: &Path, problem: String) -> RigError {
     RigError::Geometry(RobotError::Structure {
         path: path.to_path_buf(),
         problem,
     })
 }
 
-/// Read the URDF into rapier's loader, without colliders.
-fn load_urdf(path: &Path) -> Result<(UrdfRobot, urdf_rs::Robot), RigError> {
+/// Read the URDF at `path` (the file the model was loaded from).
+fn read_urdf(path: &Path) -> Result<urdf_rs::Robot, RigError> {
+    let parse = |message: String| {
+        RigError::Geometry(RobotError::Parse {
+            path: path.to_path_buf(),
+            message,
+        })
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| parse(e.to_string()))?;
+    urdf_rs::read_from_string(&text).map_err(|e| parse(e.to_string()))
+}
+
+/// Give the (cut) URDF to rapier's loader, without colliders.
+fn load_urdf(robot: &urdf_rs::Robot, path: &Path) -> UrdfRobot {
     let options = UrdfLoaderOptions {
         make_roots_fixed: true,
         rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
@@ -366,35 +403,31 @@ fn load_urdf(path: &Path) -> Result<(UrdfRobot, urdf_rs::Robot), RigError> {
         create_colliders_from_visual_shapes: false,
         ..Default::default()
     };
-    UrdfRobot::from_file(path, options, None).map_err(|e| {
-        RigError::Geometry(RobotError::Parse {
-            path: path.to_path_buf(),
-            message: format!("{e:#}"),
-        })
-    })
+    let mesh_dir = path.parent().unwrap_or_else(|| Path::new("."));
+    UrdfRobot::from_robot(robot, options, mesh_dir)
 }
 
-/// Which rapier link and joint is which of ours: the loader's index of each of [`LINK_NAMES`]
-/// and [`JOINT_NAMES`].
+/// Which rapier link and joint is which of ours: the loader's index of links 0-3 of
+/// [`LINK_NAMES`] and joints 1-3 of [`JOINT_NAMES`] (the rest are welded to link 3).
 struct ChainIndices {
-    link_of_name: [usize; 9],
-    joint_of_name: [usize; 8],
+    link_of_name: [usize; CARRIER + 1],
+    joint_of_name: [usize; CARRIER],
 }
 
 impl ChainIndices {
     fn find(urdf: &UrdfRobot, robot: &urdf_rs::Robot, path: &Path) -> Result<Self, RigError> {
-        let mut link_of_name = [usize::MAX; 9];
+        let mut link_of_name = [usize::MAX; CARRIER + 1];
         for (i, l) in urdf.links.iter().enumerate() {
-            if let Some(k) = LINK_NAMES
+            if let Some(k) = LINK_NAMES[..=CARRIER]
                 .iter()
                 .position(|n| *n == robot.links[l.urdf_link_index].name)
             {
                 link_of_name[k] = i;
             }
         }
-        let mut joint_of_name = [usize::MAX; 8];
+        let mut joint_of_name = [usize::MAX; CARRIER];
         for (i, j) in urdf.joints.iter().enumerate() {
-            if let Some(k) = JOINT_NAMES
+            if let Some(k) = JOINT_NAMES[..CARRIER]
                 .iter()
                 .position(|n| *n == robot.joints[j.urdf_joint_index].name)
             {
@@ -423,23 +456,14 @@ impl ChainIndices {
     }
 }
 
-/// Hold the wrist rigid (lock joints 4-6 structurally at the model's wrist angles) and apply the
-/// geometry changes already applied to the model.
-fn hold_wrist_and_apply_changes(
-    urdf: &mut UrdfRobot,
-    model: &ArmModel,
-    joint_of_name: &[usize; 8],
-) {
-    let wrist = model.wrist();
-    for k in 0..3 {
-        let j = &mut urdf.joints[joint_of_name[3 + k]].joint;
-        j.limit_axes.remove(JointAxesMask::ANG_X);
-        j.lock_axes(JointAxesMask::ANG_X);
-        j.local_frame1 *= Pose::rotation(Vector::X * wrist[k] as f32);
-    }
+/// Apply the geometry changes already applied to the model to joints 1-3 (those beyond are
+/// part of the weld, built from the model).
+fn apply_changes(urdf: &mut UrdfRobot, model: &ArmModel, joint_of_name: &[usize; CARRIER]) {
     for ch in model.changes() {
-        let j = &mut urdf.joints[joint_of_name[ch.joint]].joint;
-        j.local_frame1.translation = to_pose(&ch.new_origin).translation;
+        if !weld::welded_joint(ch.joint) {
+            let j = &mut urdf.joints[joint_of_name[ch.joint]].joint;
+            j.local_frame1.translation = to_pose(&ch.new_origin).translation;
+        }
     }
 }
 
@@ -448,10 +472,10 @@ struct BuiltWorld {
     world: PhysicsWorld,
     /// Multibody handle (that of joint 2's link).
     handle: MultibodyJointHandle,
-    /// Multibody link id of each joint in [`JOINT_NAMES`].
-    chain_links: [usize; 8],
-    /// Rigid-body handle of each link in [`LINK_NAMES`].
-    bodies: [RigidBodyHandle; 9],
+    /// Multibody link id of joints 1-3.
+    joint_links: [usize; CARRIER],
+    /// Rigid-body handle of links 0-3.
+    bodies: [RigidBodyHandle; CARRIER + 1],
 }
 
 /// Insert the arm into a new physics world with gravity, stepped `servo.substeps` times per
@@ -472,11 +496,10 @@ fn build_world(
         &mut world.multibody_joints,
         UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
     );
-    let bodies: [RigidBodyHandle; 9] =
-        std::array::from_fn(|k| handles.links[names.link_of_name[k]].body);
-    let mut chain_links = [0usize; 8];
+    let bodies = std::array::from_fn(|k| handles.links[names.link_of_name[k]].body);
+    let mut joint_links = [0usize; CARRIER];
     let mut handle = None;
-    for k in 0..8 {
+    for k in 0..CARRIER {
         let h = handles.joints[names.joint_of_name[k]]
             .joint
             .ok_or_else(|| {
@@ -492,7 +515,7 @@ fn build_world(
             .multibody_joints
             .get(h)
             .ok_or_else(|| structure(path, "multibody lost".into()))?;
-        chain_links[k] = link_id;
+        joint_links[k] = link_id;
         if k == 1 {
             handle = Some(h);
         }
@@ -501,7 +524,7 @@ fn build_world(
     Ok(BuiltWorld {
         world,
         handle,
-        chain_links,
+        joint_links,
         bodies,
     })
 }
