@@ -222,7 +222,9 @@ mod tests {
             mp.principal_inertia().z,
         ];
         p.sort_by(f32::total_cmp);
-        assert!((p[0] - 0.0).abs() < 1e-6 && (p[1] - 4.0).abs() < 1e-6 && (p[2] - 4.0).abs() < 1e-6);
+        assert!(
+            (p[0] - 0.0).abs() < 1e-6 && (p[1] - 4.0).abs() < 1e-6 && (p[2] - 4.0).abs() < 1e-6
+        );
     }
 
     #[test]
