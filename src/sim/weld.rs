@@ -258,6 +258,27 @@ mod tests {
             assert!((p.translation.vector - poses[l].translation.vector).norm() < 1e-12);
             assert!(p.rotation.angle_to(&poses[l].rotation) < 1e-12);
         }
+        // Lengthening the tool by 100 mm moves the lamp's 20 g with it: the centre of mass moves
+        // 0.02 * 0.1 / 6.57 m along the tool axis (z of the lamp's frame in link 3's).
+        let mut longer = model.clone();
+        longer
+            .change_segment(crate::robot::Segment::Tool, 0.1)
+            .unwrap();
+        let mut moved = Weld::new(&robot, &model, model.source()).unwrap();
+        moved.update(&longer);
+        let axis = weld.offset(NUM_LINKS - 1).rotation * Vector3::z();
+        let shift = moved.body().com - weld.body().com;
+        assert!(
+            (shift - axis * (0.02 * 0.1 / 6.57)).norm() < 1e-12,
+            "{shift}"
+        );
+        assert!(
+            (moved.offset(NUM_LINKS - 1).translation.vector
+                - weld.offset(NUM_LINKS - 1).translation.vector
+                - axis * 0.1)
+                .norm()
+                < 1e-12
+        );
         // The rapier URDF keeps links 0-3 and joints 1-3.
         let cut = cut(&robot);
         assert_eq!(cut.links.len(), CARRIER + 1);
