@@ -241,7 +241,7 @@ fn median(mut v: Vec<u8>) -> Option<f64> {
     }
     v.sort_unstable();
     let m = v.len() / 2;
-    Some(if v.len() % 2 == 0 {
+    Some(if v.len().is_multiple_of(2) {
         0.5 * (v[m - 1] as f64 + v[m] as f64)
     } else {
         v[m] as f64

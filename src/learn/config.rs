@@ -395,6 +395,11 @@ impl LearnerConfig {
     }
 }
 
+/// `skip_serializing_if` of [`NeuralGasConfig::scale_lambda_final`].
+fn is_true(b: &bool) -> bool {
+    *b
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -511,9 +516,4 @@ mod tests {
         assert_eq!(som(|c| c.sigma_mix.r#final = f64::NAN), "sigma_mix.final");
         assert_eq!(som(|c| c.eps.initial = -1.0), "eps.initial");
     }
-}
-
-/// `skip_serializing_if` of [`NeuralGasConfig::scale_lambda_final`].
-fn is_true(b: &bool) -> bool {
-    *b
 }
