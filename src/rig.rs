@@ -8,6 +8,7 @@
 
 use crate::robot::{ArmModel, GeometryChange, Joints, MotionLimits, Segment};
 use crate::safety::{CheckedMotion, Rejection, SafetyChecker, Violation};
+use crate::sim::RigState;
 use nalgebra::Point3;
 
 /// What a finished move reports.
@@ -117,6 +118,21 @@ pub trait Rig: Send {
     fn change_segment(&mut self, segment: Segment, delta: f64) -> Result<GeometryChange, RigError>;
     /// Total time spent in moves so far (s).
     fn elapsed(&self) -> f64;
+    /// The rig's state between trials, for a run's checkpoint; None when it has none that can
+    /// be saved (the real arm: its state is the arm's own). The geometry changes are not in it:
+    /// a run rebuilds the rig with its model's changes, then restores the state.
+    fn save_state(&self) -> Option<RigState> {
+        None
+    }
+    /// Put the rig (built for the same scenario, its geometry changes applied) into a state
+    /// that [`Rig::save_state`] of the same kind of rig gave.
+    fn restore_state(&mut self, state: &RigState) -> Result<(), RigError> {
+        let _ = state;
+        Err(RigError::Unsupported(format!(
+            "the {} rig cannot restore a saved state",
+            self.name()
+        )))
+    }
 }
 
 /// Check a motion from the current encoder readings to `target` and execute it.

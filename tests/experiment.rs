@@ -10,6 +10,8 @@ mod defaults;
 mod generalisation;
 #[path = "experiment/provenance.rs"]
 mod provenance;
+#[path = "experiment/resume.rs"]
+mod resume;
 #[path = "experiment/slurm.rs"]
 mod slurm;
 #[path = "experiment/start_from.rs"]

@@ -74,6 +74,10 @@ pub enum ExperimentError {
     /// The learner could not be built from the scenario.
     #[error(transparent)]
     Learner(#[from] LearnError),
+    /// A checkpoint (or a file it refers to) cannot be read, or resume a run: bad or missing,
+    /// of another schema version, of another scenario.
+    #[error("{}: {problem}", path.display())]
+    Checkpoint { path: PathBuf, problem: String },
     /// `[learner] from` names a network that cannot start this run.
     #[error(transparent)]
     StartFrom(#[from] super::start_from::StartFrom),

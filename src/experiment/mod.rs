@@ -20,6 +20,8 @@
 //! | file | what |
 //! |---|---|
 //! | `run.rs` | [`run`], [`run_with`], [`run_with_oracle`], [`RunControl`], [`RunOutcome`]: a whole run |
+//! | `run/checkpoint.rs` | [`Checkpoint`]: `checkpoint.json`, what a run needs to go on bit-identically |
+//! | `run/resume.rs` | [`resume_with_oracle`], [`scenario_of`]: a run folder going on from its checkpoints |
 //! | `trial.rs` | one trial: set-target mode, the coarse move, the fine moves, the learning step |
 //! | `policy.rs` | the [`Policy`] trait: what drives the arm; a baseline of one's own plugs in here |
 //! | `learner_policy.rs` | [`LearnerPolicy`]: the learner as the policy |
@@ -59,7 +61,10 @@ pub use output::{ALPHA, Executed, MovePose, RunSummary, Stage, TrialRecord};
 pub use policy::Policy;
 pub use rest::go_to_rest;
 pub use rig_factory::{build_rig, build_rig_with_model};
-pub use run::{RunControl, RunOutcome, run, run_with, run_with_oracle};
+pub use run::{
+    CHECKPOINT_FILE, CHECKPOINT_SCHEMA_VERSION, Checkpoint, Resumed, RunControl, RunOutcome,
+    holds_checkpoint_of, resume_with_oracle, run, run_with, run_with_oracle, scenario_of,
+};
 pub use start_from::{StartFrom, StartFromError, start_from};
 pub use stream::{Stream, stream_seed};
 pub use table::{SweepRow, plan_table, results_table, sweep_table};

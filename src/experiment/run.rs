@@ -1,5 +1,12 @@
 //! A whole run of a scenario: the trials in order, the scenario's events applied at their
-//! trials, the results written as the run goes, the observers told.
+//! trials, the results written as the run goes, the observers told; its checkpoints
+//! (`checkpoint.rs`) and the resumption from one (`resume.rs`).
+
+mod checkpoint;
+mod resume;
+
+pub use checkpoint::{CHECKPOINT_FILE, CHECKPOINT_SCHEMA_VERSION, Checkpoint};
+pub use resume::{Resumed, holds_checkpoint_of, resume_with_oracle, scenario_of};
 
 use super::disturbance::Disturbances;
 use super::error::ExperimentError;
@@ -23,6 +30,7 @@ use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+
 
 /// What a run is told from outside.
 pub struct RunControl<'a> {
@@ -52,24 +60,27 @@ impl<'a> RunControl<'a> {
 /// Run one scenario (no sweep) with the learner, writing results into `out`. The defaults that
 /// derive from the scenario are filled in first ([`Scenario::resolved`]).
 pub fn run(scn: &Scenario, out: &Path, control: RunControl) -> Result<RunSummary, ExperimentError> {
-    run_learner(scn, out, control).map(|(summary, _)| summary)
+    run_learner(scn, out, control, None).map(|(summary, _)| summary)
 }
 
 /// [`run`], also giving the learning steps completed before each trial (the step clock).
+/// From its checkpoint `resume` if given.
 fn run_learner(
     scn: &Scenario,
     out: &Path,
     control: RunControl,
+    resume: Option<&Checkpoint>,
 ) -> Result<(RunSummary, Vec<usize>), ExperimentError> {
     let scn = &scn.resolved();
     scn.check_memory(1, crate::scenario::physical_memory())
         .map_err(ExperimentError::TooLarge)?;
-    let net = match &scn.learner.from {
-        None => learn::build(&scn.learner.config, stream_seed(scn.seed, Stream::Learner))?,
-        Some(path) => super::start_from::start_from(path, &scn.learner)?,
+    let net = match (resume, &scn.learner.from) {
+        (Some(cp), _) => checkpoint::learner_of(cp, scn, out)?,
+        (None, None) => learn::build(&scn.learner.config, stream_seed(scn.seed, Stream::Learner))?,
+        (None, Some(path)) => super::start_from::start_from(path, &scn.learner)?,
     };
     let mut policy = LearnerPolicy::new(net);
-    run_clocked(scn, out, &mut policy, control, None)
+    run_clocked(scn, out, &mut policy, control, None, resume)
 }
 
 /// The outcome of one run of a scenario: its sweep label (empty for a single run), the
@@ -85,7 +96,7 @@ pub fn run_with_oracle<'a: 'b, 'b>(
     oracle_observers: Vec<&'b mut dyn TrialObserver>,
 ) -> Result<(RunSummary, Option<RunSummary>), ExperimentError> {
     let stop = control.stop;
-    let (summary, steps) = run_learner(scn, dir, control)?;
+    let (summary, steps) = run_learner(scn, dir, control, None)?;
     let oracle = if scn.oracle {
         let mut policy = oracle::Oracle::new();
         let control = RunControl {
@@ -95,7 +106,7 @@ pub fn run_with_oracle<'a: 'b, 'b>(
         // The oracle does not learn: events on the step clock happen at the trials at which
         // they happened to the learner, so both see the same disturbances on the same targets.
         let dir = dir.join("oracle");
-        Some(run_clocked(scn, &dir, &mut policy, control, Some(&steps))?.0)
+        Some(run_clocked(scn, &dir, &mut policy, control, Some(&steps), None)?.0)
     } else {
         None
     };
@@ -110,11 +121,12 @@ pub fn run_with(
     policy: &mut dyn Policy,
     control: RunControl,
 ) -> Result<RunSummary, ExperimentError> {
-    run_clocked(scn, out, policy, control, None).map(|(summary, _)| summary)
+    run_clocked(scn, out, policy, control, None, None).map(|(summary, _)| summary)
 }
 
 /// Run one scenario with any policy; the step clock from the policy's own learning steps, or
-/// from `borrowed_steps` (the learning steps before each trial of another run). Returns the
+/// from `borrowed_steps` (the learning steps before each trial of another run). From the
+/// checkpoint `resume` if given (the policy's state restored by the caller). Returns the
 /// summary and the step clock of each trial run.
 fn run_clocked(
     scn: &Scenario,
@@ -122,22 +134,26 @@ fn run_clocked(
     policy: &mut dyn Policy,
     mut control: RunControl,
     borrowed_steps: Option<&[usize]>,
+    resume: Option<&Checkpoint>,
 ) -> Result<(RunSummary, Vec<usize>), ExperimentError> {
     let scn = &scn.resolved();
     scn.check_memory(1, crate::scenario::physical_memory())
         .map_err(ExperimentError::TooLarge)?;
-    let mut run = RunState::start(scn, out)?;
+    let (mut run, mut steps) = match resume {
+        Some(cp) => (RunState::resume(scn, out, cp)?, cp.steps.clone()),
+        None => (RunState::start(scn, out)?, Vec::with_capacity(scn.trials)),
+    };
     for obs in control.observers.iter_mut() {
         obs.on_start(scn, run.rig.as_ref(), &run.cams, policy.learner());
     }
     if let Some(net) = policy.learner()
         && scn.snapshots.contains(&0)
+        && resume.is_none()
     {
         // Snapshot 0: the network as initialised, before the first trial.
         run.writer.snapshot(0, net)?;
     }
-    let mut steps = Vec::with_capacity(scn.trials);
-    for t in 1..=scn.trials {
+    for t in steps.len() + 1..=scn.trials {
         if control.stop.load(Ordering::Relaxed) {
             run.writer.interrupted = true;
             break;
@@ -153,8 +169,12 @@ fn run_clocked(
         let mut rec = run.trial(t, &offset, policy);
         rec.learning_step = step;
         run.record(t, &rec, policy, &mut control.observers)?;
+        let every = scn.checkpoint_every;
+        if every > 0 && t.is_multiple_of(every) && t < scn.trials {
+            run.save_checkpoint(t, false, policy, &steps)?;
+        }
     }
-    Ok((run.finish(policy, &mut control.observers)?, steps))
+    Ok((run.finish(policy, &mut control.observers, &steps)?, steps))
 }
 
 /// The state of a run between its trials.
@@ -181,6 +201,7 @@ impl<'a> RunState<'a> {
     fn start(scn: &'a Scenario, out: &Path) -> Result<Self, ExperimentError> {
         let wall = Instant::now();
         let writer = ResultsWriter::create(out, scn)?;
+        checkpoint::remove_stale(out)?;
         let rig = build_rig(scn)?;
         let cams = StereoCameras::new(scn.cameras.clone()).map_err(ExperimentError::Cameras)?;
         Ok(RunState {
@@ -297,12 +318,26 @@ impl<'a> RunState<'a> {
         Ok(())
     }
 
+    /// The checkpoint after trial `t` into the run's folder.
+    fn save_checkpoint(
+        &self,
+        t: usize,
+        finished: bool,
+        policy: &dyn Policy,
+        steps: &[usize],
+    ) -> Result<(), ExperimentError> {
+        let learner = policy.learner().map(|net| net.save_state());
+        self.checkpoint(t, finished, learner, steps)
+            .write(self.writer.dir())
+    }
+
     /// After the last trial (or the interruption): the learner's state, the observers told, the
-    /// final summary.
+    /// final summary, the checkpoint (`steps`: the step clock of the trials done).
     fn finish(
         mut self,
         policy: &dyn Policy,
         observers: &mut [&mut dyn TrialObserver],
+        steps: &[usize],
     ) -> Result<RunSummary, ExperimentError> {
         if let Some(net) = policy.learner() {
             self.writer.learner_state(net)?;
@@ -311,10 +346,13 @@ impl<'a> RunState<'a> {
             obs.on_finish(&self.averages);
         }
         self.writer.finish_provenance()?;
-        self.writer.summary(
+        let summary = self.writer.summary(
             &self.averages,
             self.rig.elapsed(),
             self.wall.elapsed().as_secs_f64(),
-        )
+        )?;
+        let done = steps.len();
+        self.save_checkpoint(done, done == self.scn.trials, policy, steps)?;
+        Ok(summary)
     }
 }

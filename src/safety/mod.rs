@@ -73,7 +73,7 @@ mod workspace;
 pub use checker::SafetyChecker;
 pub use config::{BoxZone, SafetyConfig, TableConfig, WorkspaceConfig};
 pub use geometry::lever_arms;
-pub use sampler::{SampleError, SamplerConfig, TargetSampler};
+pub use sampler::{SampleError, SamplerConfig, SamplerStream, TargetSampler};
 pub use verdict::{
     CheckedMotion, PathReport, Proximity, Rejection, RejectionKind, Violation, ViolationKind,
 };

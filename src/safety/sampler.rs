@@ -122,4 +122,34 @@ impl TargetSampler {
     pub fn config(&self) -> &SamplerConfig {
         &self.config
     }
+
+    /// The random stream and the counters (for a run's checkpoint; the configuration comes
+    /// from the scenario).
+    pub fn stream(&self) -> SamplerStream {
+        SamplerStream {
+            rng: self.rng.clone(),
+            draws: self.draws,
+            accepted: self.accepted,
+        }
+    }
+
+    /// A sampler of `config` that goes on from a saved stream.
+    pub fn resume(config: SamplerConfig, stream: SamplerStream) -> Self {
+        TargetSampler {
+            config,
+            rng: stream.rng,
+            draws: stream.draws,
+            accepted: stream.accepted,
+        }
+    }
+}
+
+/// A [`TargetSampler`]'s random stream and counters: all of its state but the configuration
+/// (whose floats serde_json would not read back bit-exactly; integers it does).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SamplerStream {
+    pub rng: ChaCha8Rng,
+    pub draws: u64,
+    pub accepted: u64,
 }

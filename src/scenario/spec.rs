@@ -40,6 +40,10 @@ pub struct Scenario {
     /// Trials after which the learner's reference vectors are saved (Fig. 6), 1-based; 0 saves
     /// the network as initialised, before the first trial.
     pub snapshots: Vec<usize>,
+    /// Write the run's checkpoint (`checkpoint.json`, what `visuomotor run --resume` goes on
+    /// from) after every this many trials; it is written also when the run is interrupted and
+    /// when it ends. 0: only then. Default 100.
+    pub checkpoint_every: usize,
     /// `[learner]`: the algorithm, its parameters, and what a trial does with a refused command.
     pub learner: LearnerSection,
     pub cameras: StereoConfig,
@@ -68,6 +72,7 @@ impl Default for Scenario {
             return_to_rest: true,
             oracle: false,
             snapshots: Vec::new(),
+            checkpoint_every: 100,
             learner: LearnerSection::default(),
             cameras: StereoConfig::default(),
             safety: SafetyConfig::default(),

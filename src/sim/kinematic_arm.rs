@@ -3,6 +3,7 @@
 
 use crate::rig::{MoveReport, Rig, RigError, verify_fresh};
 use crate::robot::{ArmModel, GeometryChange, Joints, MotionLimits, Segment};
+use super::RigState;
 use crate::safety::{CheckedMotion, SafetyChecker};
 use nalgebra::Point3;
 
@@ -90,5 +91,21 @@ impl Rig for KinematicArm {
     }
     fn elapsed(&self) -> f64 {
         self.elapsed
+    }
+    /// The joint angles, the lamp and the time in moves: all there is (exact).
+    fn save_state(&self) -> Option<RigState> {
+        let mut s = RigState::new(self.name(), self.lamp);
+        s.put("q", self.q.as_slice());
+        s.put("elapsed", &[self.elapsed]);
+        Some(s)
+    }
+    fn restore_state(&mut self, state: &RigState) -> Result<(), RigError> {
+        state.expect_rig(self.name())?;
+        let q = Joints::from_column_slice(&state.get("q", 3)?);
+        let elapsed = state.get("elapsed", 1)?[0];
+        self.q = q;
+        self.elapsed = elapsed;
+        self.lamp = state.lamp;
+        Ok(())
     }
 }

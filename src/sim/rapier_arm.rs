@@ -8,7 +8,7 @@
 //! `settle_tolerance` of the target and slower than `settle_speed` — or fails with
 //! [`RigError::Timeout`].
 
-use super::ServoConfig;
+use super::{RigState, ServoConfig};
 use crate::rig::{MoveReport, Rig, RigError, verify_fresh};
 use crate::robot::trajectory::CONTROL_CYCLE;
 use crate::robot::{
@@ -342,6 +342,58 @@ impl Rig for RapierArm {
     }
     fn elapsed(&self) -> f64 {
         self.elapsed
+    }
+    /// The servo state (setpoint, integral, the last cycle's encoders), the time in moves, and
+    /// the multibody's generalised coordinates and velocities of joints 1-3 (rapier's `f32`).
+    /// The body poses follow from the coordinates by forward kinematics.
+    fn save_state(&self) -> Option<RigState> {
+        let mut s = RigState::new(self.name(), self.lamp);
+        s.put("setpoint", self.setpoint.as_slice());
+        s.put("integral", self.integral.as_slice());
+        s.put("last_q", self.last_q.as_slice());
+        s.put("elapsed", &[self.elapsed]);
+        let (mb, _) = self.world.multibody_joints.get(self.handle)?;
+        let coords: Vec<f32> = (0..3)
+            .map(|k| mb.link(self.joint_links[k]).map_or(0.0, |l| l.joint().coords()[3]))
+            .collect();
+        s.put_f32("coords", &coords);
+        s.put_f32("velocities", mb.generalized_velocity().as_slice());
+        Some(s)
+    }
+    fn restore_state(&mut self, state: &RigState) -> Result<(), RigError> {
+        state.expect_rig(self.name())?;
+        let joints = |name| state.get(name, 3).map(|v| Joints::from_column_slice(&v));
+        let (setpoint, integral, last_q) = (joints("setpoint")?, joints("integral")?, joints("last_q")?);
+        let elapsed = state.get("elapsed", 1)?[0];
+        let (mb, _) = self
+            .world
+            .multibody_joints
+            .get_mut(self.handle)
+            .expect("multibody");
+        let ndofs = mb.ndofs();
+        let coords = state.get_f32("coords", 3)?;
+        let velocities = state.get_f32("velocities", ndofs)?;
+        // Two displacements set each coordinate exactly: c + (-c) = 0, then 0 + saved.
+        let mut disp = vec![0.0f32; ndofs];
+        for k in 0..3 {
+            let link = mb.link(self.joint_links[k]).expect("link");
+            disp[link.assembly_id()] = -link.joint().coords()[3];
+        }
+        mb.apply_displacements(&disp);
+        for k in 0..3 {
+            let link = mb.link(self.joint_links[k]).expect("link");
+            disp[link.assembly_id()] = coords[k];
+        }
+        mb.apply_displacements(&disp);
+        mb.generalized_velocity_mut().copy_from_slice(&velocities);
+        mb.forward_kinematics(&self.world.bodies, true);
+        mb.update_rigid_bodies(&mut self.world.bodies, true);
+        self.setpoint = setpoint;
+        self.integral = integral;
+        self.last_q = last_q;
+        self.elapsed = elapsed;
+        self.lamp = state.lamp;
+        Ok(())
     }
 }
 

@@ -260,6 +260,8 @@ fn slurm_without_sbatch_is_one_error_and_the_dry_run_writes_the_job_scripts() {
             "--cpus-per-task",
             "1",
             "--sbatch-arg=--mem=1G",
+            "--term-before",
+            "90",
         ])
         .env("PATH", dir.join("empty"))
         .output()
@@ -270,7 +272,8 @@ fn slurm_without_sbatch_is_one_error_and_the_dry_run_writes_the_job_scripts() {
     for line in [
         "#SBATCH --array=0-7%3",
         "#SBATCH --requeue",
-        "#SBATCH --signal=B:TERM@60",
+        "#SBATCH --signal=B:TERM@90",
+        "#SBATCH --open-mode=append",
         "#SBATCH --partition=debug",
         "#SBATCH --time=10",
         "#SBATCH --cpus-per-task=1",
@@ -285,16 +288,20 @@ fn slurm_without_sbatch_is_one_error_and_the_dry_run_writes_the_job_scripts() {
     let exe = Path::new(env!("CARGO_BIN_EXE_visuomotor"))
         .canonicalize()
         .unwrap();
-    let task = array.lines().last().unwrap();
-    assert_eq!(
-        task,
-        format!(
-            "exec '{}' run '{}' --point \"$SLURM_ARRAY_TASK_ID\" --out '{}'",
-            exe.display(),
-            p.canonicalize().unwrap().display(),
-            out_abs.display()
-        )
+    // The task runs in the background, so that the script can pass SIGTERM on and requeue.
+    let task = format!(
+        "'{}' run '{}' --point \"$SLURM_ARRAY_TASK_ID\" --out '{}' &",
+        exe.display(),
+        p.canonicalize().unwrap().display(),
+        out_abs.display()
     );
+    assert!(array.lines().any(|l| l == task), "{task} in:\n{array}");
+    for line in [
+        "trap 'term=1; kill -TERM \"$child\" 2>/dev/null' TERM",
+        "  scontrol requeue \"$task\" && exit 0",
+    ] {
+        assert!(array.lines().any(|l| l == line), "{line} in:\n{array}");
+    }
     let collect = std::fs::read_to_string(out.join("slurm/collect.sh")).unwrap();
     assert!(collect.contains(&format!(
         "exec '{}' collect '{}'",

@@ -17,6 +17,7 @@ mod joints;
 mod pose;
 mod progress;
 mod recording;
+mod resume;
 mod run;
 mod slurm;
 mod snapshot;

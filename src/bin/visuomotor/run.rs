@@ -18,7 +18,18 @@ use visuomotor::viz::{RerunTarget, VizConfig};
 #[derive(clap::Args)]
 pub struct RunArgs {
     /// The scenario file (TOML), e.g. scenarios/fig7-neural-gas.toml.
-    scenario: PathBuf,
+    #[arg(required_unless_present = "resume")]
+    scenario: Option<PathBuf>,
+    /// Go on with the run in OUT from its last checkpoint (OUT/checkpoint.json, which holds
+    /// the scenario), and its oracle pass; in a sweep's folder, with every point that has a
+    /// checkpoint (then sweep.csv). At most `checkpoint_every` trials are run again; a run
+    /// that had finished is left as it is.
+    #[arg(
+        long,
+        value_name = "OUT",
+        conflicts_with_all = ["scenario", "out", "seed", "trials", "point", "slurm", "dry_run"]
+    )]
+    resume: Option<PathBuf>,
     /// Output folder (default: out/<scenario name>/).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -30,7 +41,7 @@ pub struct RunArgs {
     trials: Option<usize>,
     /// No progress bar.
     #[arg(long)]
-    quiet: bool,
+    pub quiet: bool,
     /// For rig = "hardware": connect, check the rest pose and every planned set-target pose
     /// against the safety zones and the controller's limits, and move nothing. With --slurm:
     /// write the job scripts (OUT/slurm/) and submit nothing.
@@ -56,16 +67,23 @@ pub struct RunArgs {
 }
 
 /// What every run of the scenario shares.
-struct Shared<'a> {
+pub(crate) struct Shared<'a> {
     /// The scenario is one run (no sweep): it goes straight into `out`.
-    single: bool,
-    out: &'a Path,
-    rerun: Option<(RerunTarget, VizConfig)>,
-    display: Display,
+    pub single: bool,
+    pub out: &'a Path,
+    pub rerun: Option<(RerunTarget, VizConfig)>,
+    pub display: Display,
+    /// A run whose folder holds a checkpoint of its scenario goes on from it (`--resume`,
+    /// `--point K`); otherwise every run starts afresh.
+    pub resume: bool,
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
-    let scn = load_scenario(&args.scenario, args.seed, args.trials)?;
+    if let Some(dir) = &args.resume {
+        return crate::resume::run(dir, &args);
+    }
+    let path = args.scenario.as_deref().expect("clap requires SCENARIO without --resume");
+    let scn = load_scenario(path, args.seed, args.trials)?;
     let out = args
         .out
         .clone()
@@ -74,11 +92,11 @@ pub fn run(args: RunArgs) -> Result<()> {
         return submit_slurm(&args, &scn, &out);
     }
     if args.dry_run {
-        return crate::dry_run::run(&scn, &args.scenario);
+        return crate::dry_run::run(&scn, path);
     }
     let display = Display::new(args.quiet);
     interrupt::install(&display);
-    let (plan, scenarios) = scn.sweep_plan(&args.scenario)?;
+    let (plan, scenarios) = scn.sweep_plan(path)?;
     let runs: Vec<(String, Scenario)> = plan
         .points
         .iter()
@@ -88,7 +106,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     if let Some(k) = args.point {
         return run_point(k, &plan, &runs, &args, &out, display);
     }
-    check_fits(&args.scenario, &runs, None)?;
+    check_fits(path, &runs, None)?;
     // A `[sweep]` of one point is a sweep too (its sub-folder, sweep.csv), as on Slurm.
     let single = !plan.is_sweep();
     if !single {
@@ -106,6 +124,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         out: &out,
         rerun: rerun_of(&args),
         display: if single { display } else { display.for_sweep() },
+        resume: false,
     };
     let results = run_all(&runs, &shared);
     finish(results, &scn, &plan, &shared)
@@ -118,11 +137,11 @@ fn submit_slurm(args: &RunArgs, scn: &Scenario, out: &Path) -> Result<()> {
     }
     // Each point is checked here (an unknown key, a bad value); whether it fits in memory is
     // checked by its task, on the node that runs it.
-    let (plan, _) = scn.sweep_plan(&args.scenario)?;
-    let scenario = args
-        .scenario
+    let path = args.scenario.as_deref().expect("clap requires SCENARIO with --slurm");
+    let (plan, _) = scn.sweep_plan(path)?;
+    let scenario = path
         .canonicalize()
-        .with_context(|| format!("{}", args.scenario.display()))?;
+        .with_context(|| format!("{}", path.display()))?;
     let out = if out.is_absolute() {
         out.to_path_buf()
     } else {
@@ -177,7 +196,8 @@ fn run_point(
     };
     let dir = out.join(label);
     // Each task checks that its point fits the memory of the machine that runs it.
-    if let Err(e) = check_fits(&args.scenario, std::slice::from_ref(&runs[k]), Some(1)) {
+    let path = args.scenario.as_deref().expect("clap requires SCENARIO with --point");
+    if let Err(e) = check_fits(path, std::slice::from_ref(&runs[k]), Some(1)) {
         status("failed", Some(format!("{e:#}"))).write(&dir)?;
         return Err(e);
     }
@@ -186,11 +206,13 @@ fn run_point(
         plan.points.len(),
         dir.display()
     );
+    // A requeued Slurm task (or the same command again) goes on from the point's checkpoint.
     let shared = Shared {
         single: false,
         out,
         rerun: rerun_of(args),
         display,
+        resume: true,
     };
     let mut progress = shared.display.bar(label, label.len(), run.trials);
     let result = run_one(label, run, &shared, &mut progress);
@@ -214,7 +236,7 @@ fn run_point(
 }
 
 /// How a point's run ended, for its `point.json`.
-fn point_status(index: usize, label: &str, r: &Result<RunOutcome>) -> PointStatus {
+pub(crate) fn point_status(index: usize, label: &str, r: &Result<RunOutcome>) -> PointStatus {
     let (status, error) = match r {
         Ok((_, s, _)) if s.interrupted => (
             "interrupted",
@@ -232,7 +254,7 @@ fn point_status(index: usize, label: &str, r: &Result<RunOutcome>) -> PointStatu
 }
 
 /// The `--rerun` target and settings of the command line.
-fn rerun_of(args: &RunArgs) -> Option<(RerunTarget, VizConfig)> {
+pub(crate) fn rerun_of(args: &RunArgs) -> Option<(RerunTarget, VizConfig)> {
     args.rerun.clone().map(|t| {
         (
             t,
@@ -285,7 +307,7 @@ fn labels(label: &str, run: &Scenario, single: bool) -> (String, String) {
 
 /// Every run of the scenario, in parallel, each with its progress (the bars made here, in the
 /// sweep's order); the outcomes in that order.
-fn run_all(runs: &[(String, Scenario)], shared: &Shared) -> Vec<Result<RunOutcome>> {
+pub(crate) fn run_all(runs: &[(String, Scenario)], shared: &Shared) -> Vec<Result<RunOutcome>> {
     let width = runs
         .iter()
         .map(|(label, run)| {
@@ -313,7 +335,7 @@ fn run_all(runs: &[(String, Scenario)], shared: &Shared) -> Vec<Result<RunOutcom
 
 /// One run (a point of a sweep, or the whole scenario) and its oracle pass, observed by its
 /// progress display and, with `--rerun`, its recording.
-fn run_one(
+pub(crate) fn run_one(
     label: &str,
     run: &Scenario,
     shared: &Shared,
@@ -341,10 +363,44 @@ fn run_one(
     } else {
         label
     };
-    let (summary, oracle) =
+    let resume = shared.resume
+        && experiment::holds_checkpoint_of(&dir, run).with_context(|| format!("run {name}"))?;
+    if shared.resume && !resume && dir.join(experiment::CHECKPOINT_FILE).exists() {
+        shared.display.message(&format!(
+            "{name}: {} is of another scenario; starting afresh",
+            dir.join(experiment::CHECKPOINT_FILE).display()
+        ));
+    }
+    let (summary, oracle) = if resume {
+        let r = experiment::resume_with_oracle(run, &dir, control, vec![&mut oracle_progress])
+            .with_context(|| format!("resume {name} from {}", dir.display()))?;
+        shared.display.message(&resumed_text(name, &r));
+        (r.summary, r.oracle)
+    } else {
         experiment::run_with_oracle(run, &dir, control, vec![&mut oracle_progress])
-            .with_context(|| format!("run {name}"))?;
+            .with_context(|| format!("run {name}"))?
+    };
     Ok((label.to_string(), summary, oracle))
+}
+
+/// What a resumption did, in a line.
+fn resumed_text(name: &str, r: &experiment::Resumed) -> String {
+    if r.already_finished {
+        return format!(
+            "{name}: already finished ({} of {} trials); nothing run, nothing changed",
+            r.summary.trials_done, r.summary.trials_planned
+        );
+    }
+    let oracle = match (r.oracle.as_ref(), r.from.1) {
+        (None, _) => String::new(),
+        (Some(_), Some(t)) => format!(", its oracle pass from trial {}", t + 1),
+        (Some(_), None) => ", its oracle pass from its start".into(),
+    };
+    format!(
+        "{name}: resumed from trial {} (checkpoint after trial {}){oracle}",
+        r.from.0 + 1,
+        r.from.0
+    )
 }
 
 /// Say every failed run, write each point's `point.json` and `sweep.csv` for a sweep (from the

@@ -11,7 +11,7 @@ use std::process::Command;
 use visuomotor::scenario::SweepPlan;
 
 /// The options of `run --slurm`.
-#[derive(clap::Args, Debug, Clone, Default)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct SlurmArgs {
     /// Run the sweep's points as a Slurm job array and collect them in a job that depends on it
     /// (docs/cluster.md). With --dry-run: write OUT/slurm/ and submit nothing.
@@ -39,6 +39,12 @@ pub struct SlurmArgs {
         allow_hyphen_values = true
     )]
     pub sbatch_args: Vec<String>,
+    /// With --slurm: Slurm sends each task SIGTERM this many seconds before its time limit
+    /// (sbatch --signal=B:TERM@S); the task checkpoints, asks to be requeued and, started
+    /// again, resumes. Slurm may send it up to a minute late, so keep it above 60 plus the
+    /// time of a trial.
+    #[arg(long, requires = "slurm", value_name = "S", default_value_t = 120)]
+    pub term_before: u32,
 }
 
 /// What the job scripts run: this executable on the scenario, with the command line's
@@ -102,23 +108,43 @@ pub fn array_script(job: &Job, args: &SlurmArgs, exe: &Path) -> String {
     if let Some(c) = args.cpus_per_task {
         s += &format!("#SBATCH --cpus-per-task={c}\n");
     }
-    // A task near its time limit gets SIGTERM 60 s before and may be requeued (the resume
-    // from a checkpoint that uses this is a separate part of the run command).
-    s += "#SBATCH --requeue\n#SBATCH --signal=B:TERM@60\n";
-    s += &common_header(args);
+    // A task near its time limit gets SIGTERM (to this script: `B:`), and may be requeued;
+    // a requeued task appends to its log.
     s += &format!(
-        "exec {} run {} --point \"$SLURM_ARRAY_TASK_ID\" --out {}",
+        "#SBATCH --requeue\n#SBATCH --signal=B:TERM@{}\n#SBATCH --open-mode=append\n",
+        args.term_before
+    );
+    s += &common_header(args);
+    let mut command = format!(
+        "{} run {} --point \"$SLURM_ARRAY_TASK_ID\" --out {}",
         quote_path(exe),
         quote_path(job.scenario),
         quote_path(job.out)
     );
     if let Some(seed) = job.seed {
-        s += &format!(" --seed {seed}");
+        command += &format!(" --seed {seed}");
     }
     if let Some(t) = job.trials {
-        s += &format!(" --trials {t}");
+        command += &format!(" --trials {t}");
     }
-    s.push('\n');
+    s += &format!(
+        "# SIGTERM (the time limit near, or `scancel --signal=TERM --batch`) goes on to the run,\n\
+         # which finishes its trial, writes its checkpoint and exits; then this task asks to be\n\
+         # requeued, and started again the run goes on from the checkpoint in its folder.\n\
+         term=0\n\
+         trap 'term=1; kill -TERM \"$child\" 2>/dev/null' TERM\n\
+         {command} &\n\
+         child=$!\n\
+         wait \"$child\"; rc=$?\n\
+         # A trapped signal ends `wait` early: wait until the run has written its files.\n\
+         while kill -0 \"$child\" 2>/dev/null; do wait \"$child\"; rc=$?; done\n\
+         if [ \"$term\" = 1 ]; then\n\
+         \x20 task=\"${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}}\"\n\
+         \x20 echo \"SIGTERM: checkpointed (exit $rc); requeueing $task\"\n\
+         \x20 scontrol requeue \"$task\" && exit 0\n\
+         fi\n\
+         exit $rc\n"
+    );
     s
 }
 

@@ -1,5 +1,6 @@
 //! Results written as the run goes: `trials.csv` (one complete row per trial, flushed at once),
-//! `summary.json` (rewritten atomically every 100 trials and at the end), `scenario.toml` (the
+//! `summary.json` (rewritten atomically every 100 trials and at the end), `checkpoint.json`
+//! (written by the run, see `experiment::run`'s `checkpoint.rs`), `scenario.toml` (the
 //! scenario as run, defaults filled in), `provenance.json` (what made the run), `learner_state.json` (at the end) and the network
 //! snapshots for Fig. 6 (`network/t<trial>.csv`). An interrupted run leaves valid files for the
 //! trials done.
@@ -19,7 +20,7 @@ mod writer;
 
 pub use averages::{ALPHA, Averages};
 pub use provenance::{
-    PROVENANCE_SCHEMA_VERSION, Provenance, SUMMARY_SCHEMA_VERSION, TRIALS_SCHEMA_VERSION, utc_now,
+    PROVENANCE_SCHEMA_VERSION, Provenance, Resumption, SUMMARY_SCHEMA_VERSION, TRIALS_SCHEMA_VERSION, utc_now,
 };
 pub use record::{Executed, MovePose, Stage, TrialRecord};
 pub use summary::{

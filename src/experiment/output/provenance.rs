@@ -43,6 +43,23 @@ pub struct Provenance {
     pub finished_utc: Option<String>,
     /// The schema version of each file the run writes.
     pub schemas: std::collections::BTreeMap<String, u32>,
+    /// Each time the run was resumed from its checkpoint (`visuomotor run --resume`, or a
+    /// requeued Slurm task): when, by which command, from which trial. Absent if never.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub resumed: Vec<Resumption>,
+}
+
+/// One resumption of a run, in `provenance.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Resumption {
+    /// UTC, RFC 3339, when it was resumed.
+    pub utc: String,
+    /// The trials done at the checkpoint it went on from.
+    pub from_trial: usize,
+    /// The command line of the process that resumed it.
+    pub command_line: Vec<String>,
+    /// The git commit of that build.
+    pub git_commit: String,
 }
 
 /// Now, UTC, RFC 3339 with seconds.
@@ -58,6 +75,7 @@ impl Provenance {
             ("summary.json", SUMMARY_SCHEMA_VERSION),
             ("learner_state.json", crate::learn::STATE_FORMAT_VERSION),
             ("provenance.json", PROVENANCE_SCHEMA_VERSION),
+            ("checkpoint.json", crate::experiment::CHECKPOINT_SCHEMA_VERSION),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
@@ -78,6 +96,22 @@ impl Provenance {
             started_utc: utc_now(),
             finished_utc: None,
             schemas,
+            resumed: Vec::new(),
         }
+    }
+
+    /// The provenance of a run resumed now from its checkpoint at `from_trial`: the one it
+    /// had (`old`, if it could be read; else this process's) with this resumption added.
+    pub fn resume(old: Option<Provenance>, from_trial: usize) -> Self {
+        let now = Provenance::start();
+        let mut p = old.unwrap_or_else(|| now.clone());
+        p.finished_utc = None;
+        p.resumed.push(Resumption {
+            utc: now.started_utc,
+            from_trial,
+            command_line: now.command_line,
+            git_commit: now.git_commit,
+        });
+        p
     }
 }

@@ -25,6 +25,9 @@ pub struct ResultsWriter {
     trials_done: usize,
     pub interrupted: bool,
     provenance: Provenance,
+    /// Bytes of `trials.csv` written so far (a checkpoint records it; a resumed run cuts the
+    /// file back to it).
+    csv_len: u64,
 }
 
 /// The error of an io operation on `path`.
@@ -93,8 +96,67 @@ impl ResultsWriter {
         csv.write_all(header.as_bytes())
             .and_then(|()| csv.flush())
             .map_err(io_error(&csv_path))?;
+        Ok(Self::with(dir, csv, scn, provenance, header.len() as u64))
+    }
+
+    /// The writer of a run resumed from its checkpoint: the files written as the run goes
+    /// (`as_you_go`: name and length at the checkpoint) cut back to those lengths, each
+    /// atomically (the kept bytes into a temporary file, renamed), `trials.csv` then appended
+    /// to; the events and trials done of the checkpoint; the resumption in `provenance.json`.
+    pub fn resume(
+        dir: &Path,
+        scn: &Scenario,
+        as_you_go: &BTreeMap<String, u64>,
+        events: Vec<(usize, String, bool)>,
+        trials_done: usize,
+    ) -> Result<Self, ExperimentError> {
+        for (name, len) in as_you_go {
+            let path = dir.join(name);
+            let bytes = std::fs::read(&path).map_err(io_error(&path))?;
+            let Some(kept) = bytes.get(..*len as usize) else {
+                return Err(ExperimentError::Checkpoint {
+                    path: path.clone(),
+                    problem: format!(
+                        "has {} bytes, fewer than the {len} it had at the checkpoint (trial {trials_done})",
+                        bytes.len()
+                    ),
+                });
+            };
+            write_atomic(&path, kept).map_err(io_error(&path))?;
+        }
+        let prov_path = dir.join("provenance.json");
+        let old = std::fs::read_to_string(&prov_path)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok());
+        let provenance = Provenance::resume(old, trials_done);
+        write_json(&prov_path, &provenance)?;
+        let csv_path = dir.join("trials.csv");
+        let csv = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&csv_path)
+            .map_err(io_error(&csv_path))?;
+        let csv_len = as_you_go.get("trials.csv").copied().unwrap_or(0);
+        let mut w = Self::with(dir, csv, scn, provenance, csv_len);
+        w.events = events;
+        w.trials_done = trials_done;
+        Ok(w)
+    }
+
+    /// The files written as the run goes and their lengths now (for a checkpoint).
+    // An `eval.csv` written as the run goes (held-out evaluation, `[evaluation]`) belongs here
+    // too, with its length, so that a resumed run cuts it back with `trials.csv`.
+    pub fn as_you_go(&self) -> BTreeMap<String, u64> {
+        BTreeMap::from([("trials.csv".to_string(), self.csv_len)])
+    }
+
+    /// The events recorded so far: (trial, what, whether a geometry event).
+    pub fn events(&self) -> &[(usize, String, bool)] {
+        &self.events
+    }
+
+    fn with(dir: &Path, csv: File, scn: &Scenario, provenance: Provenance, csv_len: u64) -> Self {
         let rig = format!("{:?}", scn.rig).to_lowercase();
-        Ok(ResultsWriter {
+        ResultsWriter {
             dir: dir.to_path_buf(),
             csv,
             fine_moves: scn.fine_moves,
@@ -106,7 +168,8 @@ impl ResultsWriter {
             trials_done: 0,
             interrupted: false,
             provenance,
-        })
+            csv_len,
+        }
     }
 
     /// The output folder.
@@ -154,6 +217,7 @@ impl ResultsWriter {
                 path: self.dir.join("trials.csv"),
                 source,
             })?;
+        self.csv_len += row.len() as u64;
         self.trials_done = rec.trial;
         Ok(())
     }
