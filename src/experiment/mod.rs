@@ -63,7 +63,7 @@ pub use rest::go_to_rest;
 pub use rig_factory::{build_rig, build_rig_with_model};
 pub use run::{
     CHECKPOINT_FILE, CHECKPOINT_SCHEMA_VERSION, Checkpoint, Resumed, RunControl, RunOutcome,
-    holds_checkpoint_of, resume_with_oracle, run, run_with, run_with_oracle, scenario_of,
+    checkpoint_trial, resume_with_oracle, run, run_with, run_with_oracle, scenario_of,
 };
 pub use start_from::{StartFrom, StartFromError, start_from};
 pub use stream::{Stream, stream_seed};

@@ -6,7 +6,7 @@ mod checkpoint;
 mod resume;
 
 pub use checkpoint::{CHECKPOINT_FILE, CHECKPOINT_SCHEMA_VERSION, Checkpoint};
-pub use resume::{Resumed, holds_checkpoint_of, resume_with_oracle, scenario_of};
+pub use resume::{Resumed, checkpoint_trial, resume_with_oracle, scenario_of};
 
 use super::disturbance::Disturbances;
 use super::error::ExperimentError;
@@ -30,7 +30,6 @@ use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
-
 
 /// What a run is told from outside.
 pub struct RunControl<'a> {

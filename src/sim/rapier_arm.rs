@@ -354,7 +354,10 @@ impl Rig for RapierArm {
         s.put("elapsed", &[self.elapsed]);
         let (mb, _) = self.world.multibody_joints.get(self.handle)?;
         let coords: Vec<f32> = (0..3)
-            .map(|k| mb.link(self.joint_links[k]).map_or(0.0, |l| l.joint().coords()[3]))
+            .map(|k| {
+                mb.link(self.joint_links[k])
+                    .map_or(0.0, |l| l.joint().coords()[3])
+            })
             .collect();
         s.put_f32("coords", &coords);
         s.put_f32("velocities", mb.generalized_velocity().as_slice());
@@ -363,7 +366,8 @@ impl Rig for RapierArm {
     fn restore_state(&mut self, state: &RigState) -> Result<(), RigError> {
         state.expect_rig(self.name())?;
         let joints = |name| state.get(name, 3).map(|v| Joints::from_column_slice(&v));
-        let (setpoint, integral, last_q) = (joints("setpoint")?, joints("integral")?, joints("last_q")?);
+        let (setpoint, integral, last_q) =
+            (joints("setpoint")?, joints("integral")?, joints("last_q")?);
         let elapsed = state.get("elapsed", 1)?[0];
         let (mb, _) = self
             .world
@@ -380,9 +384,8 @@ impl Rig for RapierArm {
             disp[link.assembly_id()] = -link.joint().coords()[3];
         }
         mb.apply_displacements(&disp);
-        for k in 0..3 {
-            let link = mb.link(self.joint_links[k]).expect("link");
-            disp[link.assembly_id()] = coords[k];
+        for (link, c) in self.joint_links.iter().zip(&coords) {
+            disp[mb.link(*link).expect("link").assembly_id()] = *c;
         }
         mb.apply_displacements(&disp);
         mb.generalized_velocity_mut().copy_from_slice(&velocities);

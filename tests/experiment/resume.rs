@@ -112,9 +112,13 @@ fn a_run_stopped_at_trials_and_resumed_ends_with_the_files_of_an_uninterrupted_r
             stop.store(true, Ordering::SeqCst);
         }
     });
-    let (s, o) =
-        experiment::run_with_oracle(&scn, &part, RunControl::new(&stop).observe(&mut obs), Vec::new())
-            .unwrap();
+    let (s, o) = experiment::run_with_oracle(
+        &scn,
+        &part,
+        RunControl::new(&stop).observe(&mut obs),
+        Vec::new(),
+    )
+    .unwrap();
     assert!(s.interrupted && s.trials_done == 83);
     assert_eq!(o.unwrap().trials_done, 0, "the oracle pass stops at once");
     // Resumed, and stopped again after trial 131 (just past the forearm change).
@@ -128,7 +132,7 @@ fn a_run_stopped_at_trials_and_resumed_ends_with_the_files_of_an_uninterrupted_r
     assert_eq!(r.from.0, 50);
     let rows = std::fs::read_to_string(part.join("trials.csv")).unwrap();
     assert_eq!(rows.lines().count(), 1 + 240);
-    // To the end; the oracle pass stopped in its trial 120, then to its end.
+    // To the end, and the oracle pass (stopped at once after trial 83) from its start.
     let r = resume(&scn, &part, None);
     assert_eq!(r.from.0, 240);
     assert!(!r.summary.interrupted && r.summary.trials_done == 300);
@@ -150,13 +154,9 @@ fn the_oracle_pass_resumes_from_its_own_checkpoint() {
             stop.store(true, Ordering::SeqCst);
         }
     });
-    let (s, o) = experiment::run_with_oracle(
-        &scn,
-        &part,
-        RunControl::new(&stop),
-        vec![&mut oracle_obs],
-    )
-    .unwrap();
+    let (s, o) =
+        experiment::run_with_oracle(&scn, &part, RunControl::new(&stop), vec![&mut oracle_obs])
+            .unwrap();
     assert!(!s.interrupted && o.unwrap().trials_done == 77);
     let r = resume(&scn, &part, None);
     assert_eq!(r.from, (200, Some(77)));
@@ -221,14 +221,25 @@ fn a_run_killed_by_sigterm_three_times_and_resumed_gives_the_uninterrupted_files
     std::fs::write(&p, &text_scn).unwrap();
     let whole = dir.join("whole");
     let o = bin()
-        .args(["run".as_ref(), p.as_os_str(), "--out".as_ref(), whole.as_os_str(), "--quiet".as_ref()])
+        .args([
+            "run".as_ref(),
+            p.as_os_str(),
+            "--out".as_ref(),
+            whole.as_os_str(),
+            "--quiet".as_ref(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
     let part = dir.join("part");
     let t0 = Instant::now();
     let (o, sent) = term_after(
-        &["run".as_ref(), p.as_os_str(), "--out".as_ref(), part.as_os_str()],
+        &[
+            "run".as_ref(),
+            p.as_os_str(),
+            "--out".as_ref(),
+            part.as_os_str(),
+        ],
         &part,
         120,
     );
@@ -237,14 +248,23 @@ fn a_run_killed_by_sigterm_three_times_and_resumed_gives_the_uninterrupted_files
     assert!(text(&o).contains("interrupted"), "{}", text(&o));
     let mut stops = vec![rows(&part)];
     for after in [280, 470] {
-        let (o, sent) = term_after(&["run".as_ref(), "--resume".as_ref(), part.as_os_str()], &part, after);
+        let (o, sent) = term_after(
+            &["run".as_ref(), "--resume".as_ref(), part.as_os_str()],
+            &part,
+            after,
+        );
         assert!(sent, "the run ended before the signal: {}", text(&o));
         assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-        assert!(text(&o).contains("resumed from trial"), "{}", text(&o));
+        assert!(text(&o).contains("resuming from trial"), "{}", text(&o));
         stops.push(rows(&part));
     }
     let o = bin()
-        .args(["run".as_ref(), "--resume".as_ref(), part.as_os_str(), "--quiet".as_ref()])
+        .args([
+            "run".as_ref(),
+            "--resume".as_ref(),
+            part.as_os_str(),
+            "--quiet".as_ref(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
@@ -274,17 +294,32 @@ fn resuming_a_finished_run_says_so_and_changes_nothing() {
     std::fs::write(&p, kinematic(120, 50)).unwrap();
     let out = dir.join("o");
     let o = bin()
-        .args(["run".as_ref(), p.as_os_str(), "--out".as_ref(), out.as_os_str(), "--quiet".as_ref()])
+        .args([
+            "run".as_ref(),
+            p.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+            "--quiet".as_ref(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
     let before = files(&out);
     let o = bin()
-        .args(["run".as_ref(), "--resume".as_ref(), out.as_os_str(), "--quiet".as_ref()])
+        .args([
+            "run".as_ref(),
+            "--resume".as_ref(),
+            out.as_os_str(),
+            "--quiet".as_ref(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
-    assert!(text(&o).contains("already finished (120 of 120 trials)"), "{}", text(&o));
+    assert!(
+        text(&o).contains("already finished (120 of 120 trials)"),
+        "{}",
+        text(&o)
+    );
     assert!(files(&out) == before, "a file changed");
     let _ = std::fs::remove_dir_all(dir);
 }
@@ -293,7 +328,11 @@ fn resuming_a_finished_run_says_so_and_changes_nothing() {
 fn a_bad_or_missing_checkpoint_or_an_unknown_schema_is_one_clear_error_and_exit_2() {
     let dir = tmp("bad");
     let p = dir.join("k.toml");
-    std::fs::write(&p, kinematic(60, 20).replace("oracle = true", "oracle = false")).unwrap();
+    std::fs::write(
+        &p,
+        kinematic(60, 20).replace("oracle = true", "oracle = false"),
+    )
+    .unwrap();
     let out = dir.join("o");
     let stop = AtomicBool::new(false);
     let scn = Scenario::load(&p).unwrap();
@@ -308,25 +347,45 @@ fn a_bad_or_missing_checkpoint_or_an_unknown_schema_is_one_clear_error_and_exit_
     let resume_err = |expect: &[&str]| {
         let before = std::fs::read(out.join("trials.csv")).unwrap();
         let o = bin()
-            .args(["run".as_ref(), "--resume".as_ref(), out.as_os_str(), "--quiet".as_ref()])
+            .args([
+                "run".as_ref(),
+                "--resume".as_ref(),
+                out.as_os_str(),
+                "--quiet".as_ref(),
+            ])
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr).into_owned();
         assert_eq!(o.status.code(), Some(2), "{err}");
-        assert_eq!(err.lines().filter(|l| l.starts_with("error")).count(), 1, "{err}");
+        assert_eq!(
+            err.lines().filter(|l| l.starts_with("error")).count(),
+            1,
+            "{err}"
+        );
         for e in expect {
             assert!(err.contains(e), "{e} in: {err}");
         }
-        assert_eq!(std::fs::read(out.join("trials.csv")).unwrap(), before, "{err}");
+        assert_eq!(
+            std::fs::read(out.join("trials.csv")).unwrap(),
+            before,
+            "{err}"
+        );
     };
     let cp = cp_path.display().to_string();
     // Another schema version of the checkpoint, and of the learner state inside it.
-    std::fs::write(&cp_path, good.replacen("\"schema_version\":1,", "\"schema_version\":999,", 1))
-        .unwrap();
+    std::fs::write(
+        &cp_path,
+        good.replacen("\"schema_version\":1,", "\"schema_version\":999,", 1),
+    )
+    .unwrap();
     resume_err(&[&cp, "schema_version 999, this build reads version 1 only"]);
     std::fs::write(
         &cp_path,
-        good.replacen("\"learner\":{\"schema_version\":2,", "\"learner\":{\"schema_version\":999,", 1),
+        good.replacen(
+            "\"learner\":{\"schema_version\":2,",
+            "\"learner\":{\"schema_version\":999,",
+            1,
+        ),
     )
     .unwrap();
     resume_err(&[&cp, "its learner state", "999"]);
@@ -355,7 +414,13 @@ fn a_bad_or_missing_checkpoint_or_an_unknown_schema_is_one_clear_error_and_exit_
     )
     .unwrap();
     let o = bin()
-        .args(["run".as_ref(), p2.as_os_str(), "--out".as_ref(), dir.join("o2").as_os_str(), "--quiet".as_ref()])
+        .args([
+            "run".as_ref(),
+            p2.as_os_str(),
+            "--out".as_ref(),
+            dir.join("o2").as_os_str(),
+            "--quiet".as_ref(),
+        ])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
@@ -363,10 +428,88 @@ fn a_bad_or_missing_checkpoint_or_an_unknown_schema_is_one_clear_error_and_exit_
     assert!(err.contains("v999.json") && err.contains("999"), "{err}");
     // And the good checkpoint still resumes.
     let o = bin()
-        .args(["run".as_ref(), "--resume".as_ref(), out.as_os_str(), "--quiet".as_ref()])
+        .args([
+            "run".as_ref(),
+            "--resume".as_ref(),
+            out.as_os_str(),
+            "--quiet".as_ref(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(rows(&out), 60);
     let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_rapier_run_stopped_and_resumed_is_bit_identical_to_an_uninterrupted_one() {
+    // The rapier arm's state between trials is its servo state and the multibody's joint
+    // coordinates and velocities; restored exactly, the physics goes on bit for bit (measured:
+    // the resumed trials.csv is byte-identical; see docs/scenarios.md `checkpoint_every`).
+    let dir = tmp("rapier");
+    let text = kinematic(200, 40)
+        .replace("rig = \"kinematic\"", "rig = \"rapier\"")
+        .replace("at_trial = 130", "at_trial = 100");
+    let scn = scenario_at(&text, dir.join("r.toml"));
+    let whole = dir.join("whole");
+    let stop = AtomicBool::new(false);
+    experiment::run_with_oracle(&scn, &whole, RunControl::new(&stop), Vec::new()).unwrap();
+    let part = dir.join("part");
+    let stop = AtomicBool::new(false);
+    let mut obs = OnTrial(|r: &TrialRecord, _: &Averages| {
+        if r.trial == 93 {
+            stop.store(true, Ordering::SeqCst);
+        }
+    });
+    experiment::run_with_oracle(
+        &scn,
+        &part,
+        RunControl::new(&stop).observe(&mut obs),
+        Vec::new(),
+    )
+    .unwrap();
+    // Stopped past the segment change, then from the checkpoint of trial 120 (cut back).
+    resume(&scn, &part, Some(133));
+    let cp: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(part.join("checkpoint.json")).unwrap())
+            .unwrap();
+    assert_eq!(cp["trial"], 133);
+    assert_eq!(
+        cp["geometry"].as_array().unwrap().len(),
+        1,
+        "{}",
+        cp["geometry"]
+    );
+    let r = resume(&scn, &part, None);
+    assert_eq!(r.from.0, 133);
+    let diff = max_difference(&whole.join("trials.csv"), &part.join("trials.csv"));
+    eprintln!("rapier resumed vs uninterrupted: largest difference {diff:?}");
+    assert_same_results(&whole, &part);
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// The largest difference between two trials.csv files in the error columns (mm) and where.
+fn max_difference(a: &Path, b: &Path) -> (f64, String) {
+    let (a, b) = (
+        std::fs::read_to_string(a).unwrap(),
+        std::fs::read_to_string(b).unwrap(),
+    );
+    let header: Vec<&str> = a.lines().next().unwrap().split(',').collect();
+    let mut worst = (0.0, String::new());
+    for (la, lb) in a.lines().zip(b.lines()).skip(1) {
+        for ((x, y), name) in la.split(',').zip(lb.split(',')).zip(&header) {
+            if !name.ends_with("_mm") {
+                continue;
+            }
+            if let (Ok(x), Ok(y)) = (x.parse::<f64>(), y.parse::<f64>())
+                && (x - y).abs() > worst.0
+            {
+                worst = (
+                    (x - y).abs(),
+                    format!("{name} trial {}", la.split(',').next().unwrap()),
+                );
+            }
+        }
+    }
+    worst
 }

@@ -548,3 +548,80 @@ fn the_table_of_outcomes_in_memory_is_the_collected_one() {
         std::fs::read_to_string(local.join("sweep.csv")).unwrap()
     );
 }
+
+/// A sweep of 2 seeds, 4000 kinematic trials of 300 units each (a few seconds a point).
+const LONG: &str = "name = \"long\"\ntrials = 4000\nrig = \"kinematic\"\nfine_moves = 3\n\
+    [learner]\nunits = 300\n[sweep]\nseeds = [1, 2]\n";
+
+#[test]
+fn a_slurm_task_sent_sigterm_is_requeued_resumes_and_gives_the_local_results() {
+    if !slurm_or_skip("a_slurm_task_sent_sigterm_is_requeued_resumes_and_gives_the_local_results") {
+        return;
+    }
+    let dir = tmp("slurm-term");
+    let p = write(&dir, "long.toml", LONG);
+    let out = dir.join("slurm");
+    let t0 = Instant::now();
+    let (array, collect) = submit(&p, &out);
+    // Task 0, once it has written 1000 trials: SIGTERM to its batch script, as Slurm sends it
+    // before a time limit.
+    let rows = out.join("seed=1").join("trials.csv");
+    let task = format!("{array}_0");
+    loop {
+        let n = std::fs::read_to_string(&rows).map_or(0, |t| t.lines().count());
+        if n > 1000 {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "task 0 did not start"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let o = Command::new("scancel")
+        .args(["--signal=TERM", "--batch", &task])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "scancel: {}", text(&o));
+    let local = dir.join("local");
+    local_sweep(&p, &local);
+    wait_for(&[&array, &collect], Duration::from_secs(300));
+    eprintln!(
+        "slurm SIGTERM: 2 tasks (one requeued) and the collect job done in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    let log = std::fs::read_to_string(out.join("slurm/logs/point-0.out")).unwrap();
+    assert!(log.contains(&format!("requeueing {task}")), "{log}");
+    assert!(
+        log.contains("seed=1: resuming from trial 1")
+            && log.contains("ended at trial 4000 of 4000"),
+        "{log}"
+    );
+    // Slurm's records: task 0 restarted once, both completed; the collect job too.
+    for r in records(&array) {
+        let k = field(&r, "ArrayTaskId");
+        assert_eq!(field(&r, "JobState"), "COMPLETED", "{r}");
+        assert_eq!(
+            field(&r, "Restarts"),
+            if k == "0" { "1" } else { "0" },
+            "{r}"
+        );
+    }
+    assert_eq!(field(&records(&collect)[0], "JobState"), "COMPLETED");
+    // The same results as the local sweep's.
+    assert_eq!(
+        std::fs::read_to_string(out.join("sweep.csv")).unwrap(),
+        std::fs::read_to_string(local.join("sweep.csv")).unwrap()
+    );
+    for label in ["seed=1", "seed=2"] {
+        for f in ["trials.csv", "learner_state.json", "point.json"] {
+            assert!(
+                std::fs::read(out.join(label).join(f)).unwrap()
+                    == std::fs::read(local.join(label).join(f)).unwrap(),
+                "{label}/{f}"
+            );
+        }
+    }
+    let prov = std::fs::read_to_string(out.join("seed=1/provenance.json")).unwrap();
+    assert!(prov.contains("\"resumed\""), "{prov}");
+}

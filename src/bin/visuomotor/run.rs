@@ -82,7 +82,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     if let Some(dir) = &args.resume {
         return crate::resume::run(dir, &args);
     }
-    let path = args.scenario.as_deref().expect("clap requires SCENARIO without --resume");
+    let path = args
+        .scenario
+        .as_deref()
+        .expect("clap requires SCENARIO without --resume");
     let scn = load_scenario(path, args.seed, args.trials)?;
     let out = args
         .out
@@ -137,7 +140,10 @@ fn submit_slurm(args: &RunArgs, scn: &Scenario, out: &Path) -> Result<()> {
     }
     // Each point is checked here (an unknown key, a bad value); whether it fits in memory is
     // checked by its task, on the node that runs it.
-    let path = args.scenario.as_deref().expect("clap requires SCENARIO with --slurm");
+    let path = args
+        .scenario
+        .as_deref()
+        .expect("clap requires SCENARIO with --slurm");
     let (plan, _) = scn.sweep_plan(path)?;
     let scenario = path
         .canonicalize()
@@ -196,7 +202,10 @@ fn run_point(
     };
     let dir = out.join(label);
     // Each task checks that its point fits the memory of the machine that runs it.
-    let path = args.scenario.as_deref().expect("clap requires SCENARIO with --point");
+    let path = args
+        .scenario
+        .as_deref()
+        .expect("clap requires SCENARIO with --point");
     if let Err(e) = check_fits(path, std::slice::from_ref(&runs[k]), Some(1)) {
         status("failed", Some(format!("{e:#}"))).write(&dir)?;
         return Err(e);
@@ -363,15 +372,24 @@ pub(crate) fn run_one(
     } else {
         label
     };
-    let resume = shared.resume
-        && experiment::holds_checkpoint_of(&dir, run).with_context(|| format!("run {name}"))?;
-    if shared.resume && !resume && dir.join(experiment::CHECKPOINT_FILE).exists() {
+    let from = if shared.resume {
+        experiment::checkpoint_trial(&dir, run).with_context(|| format!("resume {name}"))?
+    } else {
+        None
+    };
+    if shared.resume && from.is_none() && dir.join(experiment::CHECKPOINT_FILE).exists() {
         shared.display.message(&format!(
             "{name}: {} is of another scenario; starting afresh",
             dir.join(experiment::CHECKPOINT_FILE).display()
         ));
     }
-    let (summary, oracle) = if resume {
+    let (summary, oracle) = if let Some((t, finished)) = from {
+        if !finished {
+            shared.display.message(&format!(
+                "{name}: resuming from trial {} (its checkpoint after trial {t})",
+                t + 1
+            ));
+        }
         let r = experiment::resume_with_oracle(run, &dir, control, vec![&mut oracle_progress])
             .with_context(|| format!("resume {name} from {}", dir.display()))?;
         shared.display.message(&resumed_text(name, &r));
@@ -393,13 +411,12 @@ fn resumed_text(name: &str, r: &experiment::Resumed) -> String {
     }
     let oracle = match (r.oracle.as_ref(), r.from.1) {
         (None, _) => String::new(),
-        (Some(_), Some(t)) => format!(", its oracle pass from trial {}", t + 1),
-        (Some(_), None) => ", its oracle pass from its start".into(),
+        (Some(_), Some(t)) => format!("; its oracle pass went on from trial {}", t + 1),
+        (Some(_), None) => "; its oracle pass ran from its start".into(),
     };
     format!(
-        "{name}: resumed from trial {} (checkpoint after trial {}){oracle}",
-        r.from.0 + 1,
-        r.from.0
+        "{name}: resumed run ended at trial {} of {}{oracle}",
+        r.summary.trials_done, r.summary.trials_planned
     )
 }
 

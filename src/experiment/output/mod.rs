@@ -20,7 +20,8 @@ mod writer;
 
 pub use averages::{ALPHA, Averages};
 pub use provenance::{
-    PROVENANCE_SCHEMA_VERSION, Provenance, Resumption, SUMMARY_SCHEMA_VERSION, TRIALS_SCHEMA_VERSION, utc_now,
+    PROVENANCE_SCHEMA_VERSION, Provenance, Resumption, SUMMARY_SCHEMA_VERSION,
+    TRIALS_SCHEMA_VERSION, utc_now,
 };
 pub use record::{Executed, MovePose, Stage, TrialRecord};
 pub use summary::{

@@ -75,7 +75,10 @@ impl Provenance {
             ("summary.json", SUMMARY_SCHEMA_VERSION),
             ("learner_state.json", crate::learn::STATE_FORMAT_VERSION),
             ("provenance.json", PROVENANCE_SCHEMA_VERSION),
-            ("checkpoint.json", crate::experiment::CHECKPOINT_SCHEMA_VERSION),
+            (
+                "checkpoint.json",
+                crate::experiment::CHECKPOINT_SCHEMA_VERSION,
+            ),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))

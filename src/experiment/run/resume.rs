@@ -38,7 +38,9 @@ pub fn scenario_of(dir: &Path) -> Result<Scenario, ExperimentError> {
     scn.validate()
         .map_err(|e| bad(format!("its scenario: {e}")))?;
     if scn.to_toml() != cp.scenario {
-        return Err(bad("its scenario does not read back as it was written".into()));
+        return Err(bad(
+            "its scenario does not read back as it was written".into()
+        ));
     }
     Ok(scn)
 }
@@ -52,9 +54,15 @@ fn missing(dir: &Path) -> ExperimentError {
     }
 }
 
-/// Whether the folder `dir` holds a checkpoint of `scn` (the scenario as it would run).
-pub fn holds_checkpoint_of(dir: &Path, scn: &Scenario) -> Result<bool, ExperimentError> {
-    Ok(Checkpoint::read(dir)?.is_some_and(|cp| cp.scenario == scn.resolved().to_toml()))
+/// The trials done at the checkpoint of `scn` (the scenario as it would run) in the folder
+/// `dir`, and whether its run had finished; None if it holds none, or one of another scenario.
+pub fn checkpoint_trial(
+    dir: &Path,
+    scn: &Scenario,
+) -> Result<Option<(usize, bool)>, ExperimentError> {
+    Ok(Checkpoint::read(dir)?
+        .filter(|cp| cp.scenario == scn.resolved().to_toml())
+        .map(|cp| (cp.trial, cp.finished)))
 }
 
 /// The summary.json of a finished part.
@@ -137,7 +145,17 @@ pub fn resume_with_oracle<'a: 'b, 'b>(
         };
         let mut policy = Oracle::new();
         let scn = &scn.resolved();
-        Some(run_clocked(scn, &oracle_dir, &mut policy, control, Some(&steps), oracle_cp.as_ref())?.0)
+        Some(
+            run_clocked(
+                scn,
+                &oracle_dir,
+                &mut policy,
+                control,
+                Some(&steps),
+                oracle_cp.as_ref(),
+            )?
+            .0,
+        )
     };
     Ok(Resumed {
         summary,
