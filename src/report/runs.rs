@@ -1,17 +1,19 @@
 //! The folder of the figure runs (`<out>/runs/<scenario>/`), and what the figures read from it.
 
-use super::{ReportError, Trials, read_summary};
+use super::{Eval, ReportError, Trials, read_summary};
 use crate::experiment::RunSummary;
 use std::path::{Path, PathBuf};
 
 /// The figure scenarios, by file stem: each one's results are in `runs/<stem>/`.
-pub const FIGURE_SCENARIOS: [&str; 6] = [
+pub const FIGURE_SCENARIOS: [&str; 8] = [
     "fig7-neural-gas",
     "fig10-extended-som",
     "fig8-collective",
     "fig8-independent",
     "fig9-units",
+    "fig9-units-initial",
     "tight-cooperation",
+    "fig7-centroid",
 ];
 
 /// The output folder of the figures command: the plots and `report.md` go into `out`, the runs
@@ -54,6 +56,16 @@ impl Runs {
     /// The oracle's `trials.csv` beside the run, if there is one.
     pub fn oracle(&self, name: &str) -> Option<Trials> {
         Trials::read(&self.dir(name).join("oracle/trials.csv")).ok()
+    }
+
+    /// The run's held-out evaluation (`eval.csv`), `None` if the run had none; a file that is
+    /// there but unreadable (an unknown schema version) is an error.
+    pub fn eval(&self, name: &str) -> Result<Option<Eval>, ReportError> {
+        let path = self.dir(name).join("eval.csv");
+        if !path.exists() {
+            return Ok(None);
+        }
+        Eval::read(&path).map(Some)
     }
 
     /// The run's `summary.json`.

@@ -1,6 +1,7 @@
-//! The figure study: run the figure scenarios (each with its oracle, if it asks for one) and
-//! the Fig. 5 test move into one folder, then let `report` draw the paper's figures and write
-//! the paper-vs-measured report from the results.
+//! The figure study: run the figure scenarios (each with its oracle, if it asks for one) once
+//! per seed of their `[figures] seeds` and the Fig. 5 test move into one folder, then let
+//! `report` draw the paper's figures (from the first seed) and write the paper-vs-measured
+//! report from the results (every claim over the seeds).
 
 use super::{StudyError, figure5};
 use crate::experiment::{self, RunControl};
@@ -43,14 +44,16 @@ fn run_point(
     Ok((label.to_string(), s, o))
 }
 
-/// Run one figure scenario (with its oracle, if it asks for one) into `dir`.
+/// Run one figure scenario with `seed` (with its oracle, if it asks for one) into `dir`.
 fn run_one(
     path: &Path,
+    seed: u64,
     dir: &Path,
     opts: &FigureOptions,
     stop: &AtomicBool,
 ) -> Result<(), StudyError> {
     let mut scn = Scenario::load(path)?;
+    scn.seed = seed;
     if let Some(r) = opts.rig {
         scn.rig = r;
     }
@@ -75,10 +78,16 @@ fn run_one(
         })
         .collect::<Result<Vec<_>, _>>()?;
     if !single {
-        let table = experiment::plan_table(&scn.sweep_plan(path)?.0, &outcomes);
-        let path = dir.join("sweep.csv");
-        experiment::output::write_atomic(&path, table.as_bytes())
-            .map_err(|source| StudyError::Write { path, source })?;
+        let plan = scn.sweep_plan(path)?.0;
+        let table = experiment::plan_table(&plan, &outcomes);
+        let file = dir.join("sweep.csv");
+        experiment::output::write_atomic(&file, table.as_bytes())
+            .map_err(|source| StudyError::Write { path: file, source })?;
+        if let Some(stats) = experiment::plan_stats_table(&plan, &outcomes) {
+            let file = dir.join("sweep-stats.csv");
+            experiment::output::write_atomic(&file, stats.as_bytes())
+                .map_err(|source| StudyError::Write { path: file, source })?;
+        }
     }
     // Marks a finished scenario for `--reuse`.
     let done = dir.join("done");
@@ -86,12 +95,65 @@ fn run_one(
     Ok(())
 }
 
+/// The seeds of the study: for each figure scenario (in [`FIGURE_SCENARIOS`] order), its
+/// `[figures] seeds` (a scenario without `[figures]` counts as its own `seed` alone). Every
+/// list must be as long as the others: run `k` of the study runs each scenario with the `k`-th
+/// seed of its list.
+pub fn study_seeds(scenarios: &Path) -> Result<Vec<(PathBuf, Vec<u64>)>, StudyError> {
+    let mut out: Vec<(PathBuf, Vec<u64>)> = Vec::new();
+    for name in FIGURE_SCENARIOS {
+        let path = scenarios.join(format!("{name}.toml"));
+        let scn = Scenario::load(&path)?;
+        let seeds = scn.figures.map_or_else(|| vec![scn.seed], |f| f.seeds);
+        if let Some((p, s)) = out.first()
+            && s.len() != seeds.len()
+        {
+            return Err(StudyError::Seeds {
+                first: p.clone(),
+                first_seeds: s.clone(),
+                other: path,
+                other_seeds: seeds,
+            });
+        }
+        out.push((path, seeds));
+    }
+    Ok(out)
+}
+
+/// The folder of run `k` (0-based) of the study: `out` itself for the first (its runs in
+/// `out/runs/`, the figures drawn from them), `out/seeds/<k + 1>` for the others.
+pub fn seed_root(out: &Path, k: usize) -> PathBuf {
+    if k == 0 {
+        out.to_path_buf()
+    } else {
+        out.join("seeds").join((k + 1).to_string())
+    }
+}
+
+/// The label of run `k` of the study in the claims table: `seed S` when every scenario has
+/// the same `k`-th seed, else `run k+1`.
+fn seed_label(seeds: &[(PathBuf, Vec<u64>)], k: usize) -> String {
+    let first = seeds.first().map(|s| s.1[k]);
+    if seeds.iter().all(|s| Some(s.1[k]) == first) {
+        format!("seed {}", first.unwrap_or_default())
+    } else {
+        format!("run {}", k + 1)
+    }
+}
+
 /// Run everything and write the plots and `report.md`. Returns the claims table.
+///
+/// Each figure scenario runs once per seed of its `[figures] seeds` ([`study_seeds`]): run
+/// `k` of the study (each scenario with its `k`-th seed) into [`seed_root`]`/runs/<name>/`,
+/// the first one into `out/runs/`; the figures are drawn from the first run, the claims are
+/// given over all of them.
 pub fn figures(
     opts: &FigureOptions,
     stop: &AtomicBool,
     log: &mut dyn FnMut(&str),
 ) -> Result<Claims, StudyError> {
+    let seeds = study_seeds(&opts.scenarios)?;
+    let n = seeds.first().map_or(1, |s| s.1.len());
     let runs = opts.out.join("runs");
     std::fs::create_dir_all(&runs).map_err(|source| StudyError::CreateDir {
         path: runs.clone(),
@@ -99,14 +161,16 @@ pub fn figures(
     })?;
     log("fig. 5: straight test move");
     figure5(&opts.out.join("fig5-test-move"))?;
-    for name in FIGURE_SCENARIOS {
-        log(&format!("running {name}"));
-        run_one(
-            &opts.scenarios.join(format!("{name}.toml")),
-            &runs.join(name),
-            opts,
-            stop,
-        )?;
+    for k in 0..n {
+        let root = seed_root(&opts.out, k);
+        for (name, (path, list)) in FIGURE_SCENARIOS.iter().zip(&seeds) {
+            let seed = list[k];
+            log(&format!("running {name} (seed {seed})"));
+            run_one(path, seed, &root.join("runs").join(name), opts, stop)?;
+        }
     }
-    Ok(report::figures::from_runs(&Runs::new(&opts.out))?)
+    let trees: Vec<(String, Runs)> = (0..n)
+        .map(|k| (seed_label(&seeds, k), Runs::new(&seed_root(&opts.out, k))))
+        .collect();
+    Ok(report::figures::from_seeds(&trees)?)
 }

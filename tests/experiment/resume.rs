@@ -513,3 +513,46 @@ fn max_difference(a: &Path, b: &Path) -> (f64, String) {
     }
     worst
 }
+
+#[test]
+fn a_resumed_run_with_an_evaluation_ends_with_the_uninterrupted_eval_csv() {
+    // `[evaluation]` writes eval.csv as the run goes: cut back to the checkpoint with
+    // trials.csv, its rows after it written again in the conditions of their trials.
+    let dir = tmp("eval");
+    let text = kinematic(240, 50).replace(
+        "[learner]",
+        "[evaluation]\nevery = 40\ntargets = 20\nseed = 3\n[learner]",
+    );
+    let scn = scenario_at(&text, dir.join("e.toml"));
+    let whole = dir.join("whole");
+    let stop = AtomicBool::new(false);
+    experiment::run_with_oracle(&scn, &whole, RunControl::new(&stop), Vec::new()).unwrap();
+    let part = dir.join("part");
+    let kept = dir.join("checkpoint-100.json");
+    let stop = AtomicBool::new(false);
+    let mut obs = OnTrial(|r: &TrialRecord, _: &Averages| {
+        if r.trial == 101 {
+            std::fs::copy(part.join("checkpoint.json"), &kept).unwrap();
+        }
+        // Set in the trial whose evaluation is then due: that evaluation is cut short (no row).
+        if r.learning_step + 1 == 160 && r.learned {
+            stop.store(true, Ordering::SeqCst);
+        }
+    });
+    experiment::run_with_oracle(
+        &scn,
+        &part,
+        RunControl::new(&stop).observe(&mut obs),
+        Vec::new(),
+    )
+    .unwrap();
+    let rows = |d: &Path| std::fs::read_to_string(d.join("eval.csv")).unwrap();
+    assert!(rows(&part).lines().count() < rows(&whole).lines().count());
+    resume(&scn, &part, Some(190));
+    std::fs::copy(&kept, part.join("checkpoint.json")).unwrap();
+    let r = resume(&scn, &part, None);
+    assert_eq!(r.from.0, 100);
+    assert_eq!(rows(&part), rows(&whole));
+    assert_same_results(&whole, &part);
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -142,9 +142,8 @@ impl ResultsWriter {
         Ok(w)
     }
 
-    /// The files written as the run goes and their lengths now (for a checkpoint).
-    // An `eval.csv` written as the run goes (held-out evaluation, `[evaluation]`) belongs here
-    // too, with its length, so that a resumed run cuts it back with `trials.csv`.
+    /// The files written as the run goes that this writer writes, and their lengths now (for
+    /// a checkpoint; the run adds `eval.csv`, which the evaluation writes).
     pub fn as_you_go(&self) -> BTreeMap<String, u64> {
         BTreeMap::from([("trials.csv".to_string(), self.csv_len)])
     }
@@ -170,6 +169,11 @@ impl ResultsWriter {
             provenance,
             csv_len,
         }
+    }
+
+    /// The trials written so far (the last one's number).
+    pub fn trials_done(&self) -> usize {
+        self.trials_done
     }
 
     /// The output folder.

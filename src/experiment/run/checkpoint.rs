@@ -10,7 +10,8 @@
 //! | `scenario` | the scenario as run (the text of `scenario.toml`): a checkpoint resumes only its own run |
 //! | `trial` | the trials done; the run goes on with trial `trial + 1` |
 //! | `finished` | the run ended with its last trial: nothing to resume |
-//! | `files` | the files written as the run goes (`trials.csv`) and their lengths in bytes at `trial`: a resumed run cuts them back to these |
+//! | `files` | the files written as the run goes (`trials.csv`, `eval.csv`) and their lengths in bytes at `trial`: a resumed run cuts them back to these |
+//! | `eval_last` | the learning step of the last held-out evaluation written to `eval.csv` (`[evaluation]`), null if none |
 //! | `learner` | the learner's whole state (`learner_state.json`'s format), null for the oracle |
 //! | `sampler` | the target stream (ChaCha8 state) and the sampler's counters |
 //! | `camera_rng` | the camera noise stream (ChaCha8 state) |
@@ -31,6 +32,7 @@
 use super::RunState;
 use crate::camera::StereoCameras;
 use crate::experiment::error::ExperimentError;
+use crate::experiment::evaluation::Evaluator;
 use crate::experiment::output::{Averages, ResultsWriter};
 use crate::experiment::rig_factory::build_rig_with_model;
 use crate::learn::LearnerState;
@@ -59,6 +61,8 @@ pub struct Checkpoint {
     pub trial: usize,
     pub finished: bool,
     pub files: BTreeMap<String, u64>,
+    #[serde(default)]
+    pub eval_last: Option<usize>,
     pub learner: Option<LearnerState>,
     pub sampler: SamplerStream,
     pub camera_rng: ChaCha8Rng,
@@ -213,13 +217,19 @@ impl RunState<'_> {
         finished: bool,
         learner: Option<LearnerState>,
         steps: &[usize],
+        eval: Option<&Evaluator>,
     ) -> Checkpoint {
+        let mut files = self.writer.as_you_go();
+        if let Some(ev) = eval {
+            files.insert("eval.csv".into(), ev.len());
+        }
         Checkpoint {
             schema_version: CHECKPOINT_SCHEMA_VERSION,
             scenario: self.scn.to_toml(),
             trial,
             finished,
-            files: self.writer.as_you_go(),
+            files,
+            eval_last: eval.and_then(Evaluator::last),
             learner,
             sampler: self.sampler.stream(),
             camera_rng: self.cam_rng.clone(),
@@ -294,6 +304,7 @@ impl<'a> RunState<'a> {
             rest: rest_pose(),
             averages: Averages::from(&cp.averages),
             fired: cp.fired.clone(),
+            segments: cp.geometry(),
         })
     }
 }
