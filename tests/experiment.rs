@@ -14,6 +14,8 @@ mod figures_seeds;
 mod generalisation;
 #[path = "experiment/provenance.rs"]
 mod provenance;
+#[path = "experiment/resume.rs"]
+mod resume;
 #[path = "experiment/slurm.rs"]
 mod slurm;
 #[path = "experiment/start_from.rs"]

@@ -186,6 +186,8 @@ pub(super) struct Evaluator {
     file: File,
     /// The step of the last evaluation written.
     last: Option<usize>,
+    /// Bytes of `eval.csv` written so far (for a checkpoint).
+    len: u64,
 }
 
 impl Evaluator {
@@ -208,7 +210,8 @@ impl Evaluator {
             source,
         };
         let mut file = File::create(&path).map_err(io)?;
-        file.write_all(eval_header(scn.fine_moves).as_bytes())
+        let header = eval_header(scn.fine_moves);
+        file.write_all(header.as_bytes())
             .and_then(|()| file.flush())
             .map_err(io)?;
         Ok(Some(Evaluator {
@@ -216,7 +219,48 @@ impl Evaluator {
             path,
             file,
             last: None,
+            len: header.len() as u64,
         }))
+    }
+
+    /// The evaluation of a run resumed from its checkpoint: `eval.csv` (already cut back to
+    /// the checkpoint's length by the run) appended to; `last`: the step of the last
+    /// evaluation it holds.
+    pub(super) fn resume(
+        dir: &Path,
+        scn: &Scenario,
+        last: Option<usize>,
+    ) -> Result<Option<Self>, ExperimentError> {
+        let Some(eval) = scn.evaluation.clone() else {
+            return Ok(None);
+        };
+        let path = dir.join("eval.csv");
+        let io = |source| ExperimentError::Io {
+            path: path.clone(),
+            source,
+        };
+        let len = std::fs::metadata(&path).map_err(io)?.len();
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(io)?;
+        Ok(Some(Evaluator {
+            eval,
+            path,
+            file,
+            last,
+            len,
+        }))
+    }
+
+    /// Bytes of `eval.csv` written so far.
+    pub(super) fn len(&self) -> u64 {
+        self.len
+    }
+
+    /// The step of the last evaluation written.
+    pub(super) fn last(&self) -> Option<usize> {
+        self.last
     }
 
     /// Whether the network after `step` learning steps is still to be measured on the
@@ -252,6 +296,7 @@ impl Evaluator {
                 path: self.path.clone(),
                 source,
             })?;
+        self.len += row.len() as u64;
         self.last = Some(step);
         Ok(())
     }
