@@ -205,11 +205,20 @@ pub fn fig8(runs: &Runs) -> Result<(), ReportError> {
     let window = FIG8_WINDOW;
     // The paper's t is learning steps: each run's P_t(R) at the trial after which it had
     // completed t of them (a run that failed trials gets there later than its trial t).
+    // A run that failed trials has not made 4000 learning steps in its 4000 trials: its last
+    // curve is at its end, labelled with the steps it made.
     let at_steps = |run: &super::Trials| -> Vec<(usize, usize)> {
-        [500, 1000, 2000, 4000]
+        let mut ts: Vec<(usize, usize)> = [500, 1000, 2000, 4000]
             .into_iter()
             .filter_map(|t| run.trial_at_step(t).map(|trial| (t, trial)))
-            .collect()
+            .collect();
+        if ts.len() < 4
+            && let Some(last) = run.rows.last()
+            && let Some(s) = last.learning_step
+        {
+            ts.push((s + usize::from(last.ok()), last.trial));
+        }
+        ts
     };
     plot::save_grid(
         &[
