@@ -271,6 +271,9 @@ fn measured(runs: &Runs) -> Result<Vec<Measured>, ReportError> {
                 .collect(),
         ));
     }
+    if runs.dir("tight-cooperation").is_dir() {
+        c.push(tight_claim(&runs.trials("tight-cooperation")?, &col));
+    }
     let ratio = match (som.average_at(1, t_som), ng.average_at(1, t_ng)) {
         (Some(a), Some(b)) => Some(a / b),
         _ => None,
@@ -422,6 +425,44 @@ fn independent_claim(col: &Trials, ind: &Trials) -> (String, String, String) {
             100.0 * bad(col),
             100.0 * col.failure_rate(t_end, window)
         ),
+    )
+}
+
+/// Section V: tight cooperation against collective output learning (the Fig. 8 collective run,
+/// same seed and settings otherwise): the mean fine-move-1 error over the last 500 trials and
+/// the moving average at the end.
+fn tight_claim(tight: &Trials, col: &Trials) -> Measured {
+    let end = tight.rows.len().min(col.rows.len());
+    let mean_last = |tr: &Trials| {
+        let v: Vec<f64> = tr
+            .window(end, 500)
+            .filter(|r| r.ok())
+            .filter_map(|r| r.fine.first().copied().flatten())
+            .collect();
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    let (mt, mc) = (mean_last(tight), mean_last(col));
+    let (at, ac) = (tight.average_at(1, end), col.average_at(1, end));
+    Measured::new(
+        (
+            format!(
+                "Tight cooperation (section V) worse than collective: fine move 1, mean over trials {}-{end}",
+                end.saturating_sub(499)
+            ),
+            "yes".into(),
+            format!(
+                "tight {} against collective {} (moving average at {end}: {} against {})",
+                fmt(mt, "mm"),
+                fmt(mc, "mm"),
+                fmt(at, "mm"),
+                fmt(ac, "mm")
+            ),
+        ),
+        vec![
+            measure("tight", "mm", mt),
+            measure("collective", "mm", mc),
+            measure("tight / collective", "", mt.zip(mc).map(|(t, c)| t / c)),
+        ],
     )
 }
 
