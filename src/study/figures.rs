@@ -161,14 +161,44 @@ pub fn figures(
     })?;
     log("fig. 5: straight test move");
     figure5(&opts.out.join("fig5-test-move"))?;
-    for k in 0..n {
-        let root = seed_root(&opts.out, k);
-        for (name, (path, list)) in FIGURE_SCENARIOS.iter().zip(&seeds) {
-            let seed = list[k];
-            log(&format!("running {name} (seed {seed})"));
-            run_one(path, seed, &root.join("runs").join(name), opts, stop)?;
+    // Every (seed, scenario) run is independent of the others: they run in parallel on the
+    // machine's cores (rayon), each writing its own folder; the log says when each starts and
+    // ends, from this thread.
+    let jobs: Vec<(&str, &Path, u64, PathBuf)> = (0..n)
+        .flat_map(|k| {
+            let root = seed_root(&opts.out, k);
+            FIGURE_SCENARIOS
+                .iter()
+                .zip(&seeds)
+                .map(move |(name, (path, list))| {
+                    (*name, path.as_path(), list[k], root.join("runs").join(name))
+                })
+        })
+        .collect();
+    let (tx, rx) = std::sync::mpsc::channel::<String>();
+    let result = std::thread::scope(|scope| {
+        let worker = scope.spawn(move || {
+            use rayon::prelude::*;
+            jobs.par_iter()
+                .map(|(name, path, seed, dir)| {
+                    let _ = tx.send(format!("running {name} (seed {seed})"));
+                    let r = run_one(path, *seed, dir, opts, stop);
+                    let _ = tx.send(match &r {
+                        Ok(()) => format!("finished {name} (seed {seed})"),
+                        Err(e) => format!("failed {name} (seed {seed}): {e}"),
+                    });
+                    r
+                })
+                .collect::<Result<Vec<()>, StudyError>>()
+        });
+        for msg in rx {
+            log(&msg);
         }
-    }
+        worker
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    });
+    result?;
     let trees: Vec<(String, Runs)> = (0..n)
         .map(|k| (seed_label(&seeds, k), Runs::new(&seed_root(&opts.out, k))))
         .collect();
