@@ -119,13 +119,22 @@ impl NeuralGas {
     }
 }
 
-impl Learner for NeuralGas {
-    /// Eq. (2): the units sorted by `‖w_μ - u_target‖` (ties: lower index first), as far as the
-    /// largest of `g`, `g'`, `g_mix` stays above the cutoff (partial selection, then a sort of
-    /// those `K` ranks: `O(N + K log K)`, see `rank_closest`); then (16)-(17) over the ranks
-    /// with `g_mix(k) >= cutoff`.
-    fn recall_into(&self, u_target: &Vector4<f64>, recall: &mut Recall) -> Result<(), LearnError> {
-        check_finite("u_target", u_target.as_slice())?;
+/// The hot paths of [`Learner::recall_into`] and [`Learner::learn`], after the checks.
+///
+/// Each is compiled twice: as is, and with AVX enabled (`*_avx`, chosen at run time when the
+/// CPU has it). Both compile the same Rust code: the same IEEE-754 operations on the same
+/// operands in the same order, and Rust never fuses `a * b + c` into an FMA by itself (FMA is
+/// not even enabled), so both give bit-identical results; AVX only lets the compiler keep
+/// more of a unit's 3 × 4 Jacobian in wider registers.
+impl NeuralGas {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn recall_avx(&self, u_target: &Vector4<f64>, recall: &mut Recall) {
+        self.recall_body(u_target, recall)
+    }
+
+    #[inline(always)]
+    fn recall_body(&self, u_target: &Vector4<f64>, recall: &mut Recall) {
         let step = &self.step;
         rank_closest(
             &self.units.w,
@@ -151,14 +160,22 @@ impl Learner for NeuralGas {
         recall.theta0 = theta0;
         recall.a_mix = a_mix;
         recall.mix_sum = s;
-        Ok(())
     }
 
-    /// Eqs. (3)-(10) for all units with weights above the cutoff (tight cooperation: (20)-(21)
-    /// for the output side), in the order documented at the module level.
-    fn learn(&mut self, recall: &Recall, trial: &TrialData) -> Result<LearnOutcome, LearnError> {
-        check_recall(recall, self.steps, self.units.len())?;
-        check_trial(trial)?;
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn learn_avx(&mut self, recall: &Recall, trial: &TrialData) -> LearnOutcome {
+        self.learn_body(recall, trial)
+    }
+
+    /// One pass over the ranks: for the unit of rank `k`, first its output side ((9), (5),
+    /// (10), (4), or (20)-(21)) with `ε' g'(k)`, then its input side (3) with `ε g(k)`. A
+    /// unit's update reads and writes only that unit (and the step's constants, and for tight
+    /// cooperation the goal computed from the winner before any update), and every unit has
+    /// one rank, so this gives the same values as all output updates followed by all input
+    /// updates (the order of the module docs), with one walk over the units instead of two.
+    #[inline(always)]
+    fn learn_body(&mut self, recall: &Recall, trial: &TrialData) -> LearnOutcome {
         let StepCache {
             params: p,
             k_in,
@@ -166,43 +183,55 @@ impl Learner for NeuralGas {
             ..
         } = self.step;
         let out = OutputStep::new(trial, self.config.min_dv_px);
-        let ranked = &recall.order[..];
         let winner = recall.winner;
         let u = &recall.u_target;
         let units = &mut self.units;
+        let ranked = &recall.order[..k_in.max(k_out)];
 
-        // Output side: (9), (5), (10), (4) per unit (collective), or (20)-(21).
-        let mut g = self.step.g_out;
+        let mut g_out = self.step.g_out;
+        let mut g_in = self.step.g_in;
         let mut output_updates = 0;
+        let mut input_updates = 0;
         match self.config.output_learning {
             OutputLearning::Collective => {
-                for &i in &ranked[..k_out] {
-                    let Some(w) = g.next() else { break };
-                    units.learn_output(i as usize, p.eps_prime * w, &out);
-                    output_updates += 1;
+                for (k, &i) in ranked.iter().enumerate() {
+                    let i = i as usize;
+                    if k < k_out
+                        && let Some(w) = g_out.next()
+                    {
+                        units.learn_output(i, p.eps_prime * w, &out);
+                        output_updates += 1;
+                    }
+                    if k < k_in
+                        && let Some(w) = g_in.next()
+                    {
+                        units.learn_input(i, p.eps * w, u);
+                        input_updates += 1;
+                    }
                 }
             }
             OutputLearning::TightCooperation => {
                 let goal = units.tight_goal(winner, p.eps_prime, &out);
-                for (k, &i) in ranked[..k_out].iter().enumerate() {
-                    let Some(w) = g.next() else { break };
-                    if k == 0 {
-                        units.learn_output(winner, p.eps_prime, &out);
-                    } else {
-                        units.pull_output(i as usize, p.eps_prime * w, &goal);
+                for (k, &i) in ranked.iter().enumerate() {
+                    let i = i as usize;
+                    if k < k_out
+                        && let Some(w) = g_out.next()
+                    {
+                        if k == 0 {
+                            units.learn_output(winner, p.eps_prime, &out);
+                        } else {
+                            units.pull_output(i, p.eps_prime * w, &goal);
+                        }
+                        output_updates += 1;
                     }
-                    output_updates += 1;
+                    if k < k_in
+                        && let Some(w) = g_in.next()
+                    {
+                        units.learn_input(i, p.eps * w, u);
+                        input_updates += 1;
+                    }
                 }
             }
-        }
-
-        // Input side: (3).
-        let mut g = self.step.g_in;
-        let mut input_updates = 0;
-        for &i in &ranked[..k_in] {
-            let Some(w) = g.next() else { break };
-            units.learn_input(i as usize, p.eps * w, u);
-            input_updates += 1;
         }
 
         let outcome = out.outcome(self.steps, p, winner, input_updates, output_updates);
@@ -212,7 +241,38 @@ impl Learner for NeuralGas {
             self.config.cutoff,
             self.units.len(),
         );
-        Ok(outcome)
+        outcome
+    }
+}
+
+impl Learner for NeuralGas {
+    /// Eq. (2): the units sorted by `‖w_μ - u_target‖` (ties: lower index first), as far as the
+    /// largest of `g`, `g'`, `g_mix` stays above the cutoff (partial selection, then a sort of
+    /// those `K` ranks: `O(N + K log K)`, see `rank_closest`); then (16)-(17) over the ranks
+    /// with `g_mix(k) >= cutoff`.
+    fn recall_into(&self, u_target: &Vector4<f64>, recall: &mut Recall) -> Result<(), LearnError> {
+        check_finite("u_target", u_target.as_slice())?;
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: AVX is available (checked just above).
+            unsafe { self.recall_avx(u_target, recall) };
+            return Ok(());
+        }
+        self.recall_body(u_target, recall);
+        Ok(())
+    }
+
+    /// Eqs. (3)-(10) for all units with weights above the cutoff (tight cooperation: (20)-(21)
+    /// for the output side), in the order documented at the module level.
+    fn learn(&mut self, recall: &Recall, trial: &TrialData) -> Result<LearnOutcome, LearnError> {
+        check_recall(recall, self.steps, self.units.len())?;
+        check_trial(trial)?;
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: AVX is available (checked just above).
+            return Ok(unsafe { self.learn_avx(recall, trial) });
+        }
+        Ok(self.learn_body(recall, trial))
     }
 
     fn steps(&self) -> u64 {

@@ -13,6 +13,7 @@ use nalgebra::Vector4;
 /// low bits (a relative difference below `2^-43` for `N <= 512`) get equal key prefixes; such
 /// runs are re-sorted by the exact squared distance and index, so the result is the exact
 /// order of (2).
+#[inline(always)]
 pub(crate) fn rank_closest(
     w: &[Vector4<f64>],
     u: &Vector4<f64>,
@@ -26,7 +27,10 @@ pub(crate) fn rank_closest(
     let mask = (1u64 << bits) - 1;
     let dist2 = |i: usize| (w[i] - u).norm_squared();
     keys.clear();
-    keys.extend((0..n).map(|i| (dist2(i).to_bits() & !mask) | i as u64));
+    keys.reserve(n);
+    for (i, wi) in w.iter().enumerate() {
+        keys.push(((wi - u).norm_squared().to_bits() & !mask) | i as u64);
+    }
     let mut len = k;
     if k < n {
         keys.select_nth_unstable(k - 1);

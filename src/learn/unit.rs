@@ -112,7 +112,7 @@ impl Units {
 
     /// Eq. (21) with (4)-(5): pull unit `i` toward the common goal `(A*, θ*)` of (20) with rate
     /// `c = ε' g'(k)`.
-    #[inline]
+    #[inline(always)]
     pub fn pull_output(&mut self, i: usize, c: f64, goal: &TightGoal) {
         if let Some(a_star) = &goal.a_star {
             let a = &mut self.a[i];
@@ -123,7 +123,7 @@ impl Units {
     }
 
     /// Eq. (3) / (12): `w += ε g(k) (u - w)` with `c = ε g(k)` (or `ε h_rs`).
-    #[inline]
+    #[inline(always)]
     pub fn learn_input(&mut self, i: usize, c: f64, u: &Vector4<f64>) {
         let w = &mut self.w[i];
         *w += (u - *w) * c;
@@ -238,7 +238,7 @@ impl Mix {
 
     /// Adds `g · (θ_i + A_i (u - w_i))` to the sum of (16), `g · A_i` to that of (18) and `g`
     /// to `s` of (17).
-    #[inline]
+    #[inline(always)]
     pub fn add(&mut self, units: &Units, i: usize, g: f64, u: &Vector4<f64>) {
         let a = &units.a[i];
         self.s += g;
