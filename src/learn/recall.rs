@@ -22,7 +22,7 @@ pub struct Recall {
     /// Units in rank order (neural gas: as far as needed; SOM: the winner).
     pub(super) order: Vec<u32>,
     /// Neural gas: scratch of the ranking.
-    pub(super) keys: Vec<u64>,
+    pub(super) keys: super::rank::RankScratch,
     pub(super) params: StepParams,
     pub(super) theta0: Vector3<f64>,
     pub(super) a_mix: Matrix3x4<f64>,
