@@ -194,6 +194,7 @@ impl NeuralGas {
         let mut input_updates = 0;
         match self.config.output_learning {
             OutputLearning::Collective => {
+                let mut units = units.view();
                 for (k, &i) in ranked.iter().enumerate() {
                     let i = i as usize;
                     if k < k_out
@@ -212,6 +213,7 @@ impl NeuralGas {
             }
             OutputLearning::TightCooperation => {
                 let goal = units.tight_goal(winner, p.eps_prime, &out);
+                let mut units = units.view();
                 for (k, &i) in ranked.iter().enumerate() {
                     let i = i as usize;
                     if k < k_out

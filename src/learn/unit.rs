@@ -86,9 +86,72 @@ impl Units {
         }
     }
 
+    /// The arrays as slices, for the update loops (see [`UnitsMut`]).
+    #[inline(always)]
+    pub fn view(&mut self) -> UnitsMut<'_> {
+        UnitsMut {
+            w: &mut self.w,
+            theta: &mut self.theta,
+            a: &mut self.a,
+        }
+    }
+
+    /// [`UnitsMut::learn_output`].
+    #[inline(always)]
+    pub fn learn_output(&mut self, i: usize, c: f64, step: &OutputStep) {
+        self.view().learn_output(i, c, step)
+    }
+
+    /// [`UnitsMut::pull_output`].
+    #[inline(always)]
+    pub fn pull_output(&mut self, i: usize, c: f64, goal: &TightGoal) {
+        self.view().pull_output(i, c, goal)
+    }
+
+    /// [`UnitsMut::learn_input`].
+    #[inline(always)]
+    pub fn learn_input(&mut self, i: usize, c: f64, u: &Vector4<f64>) {
+        self.view().learn_input(i, c, u)
+    }
+
+    /// Eq. (20): the goal `A* = A_μ0 + ΔA_μ0`, `θ* = θ_μ0 + Δθ_μ0` computed by the winner alone,
+    /// with (9) and (10) evaluated in the order of [`Units::learn_output`] (so `Δθ_μ0` uses the
+    /// winner's updated `A_μ0 + ε' ΔA_μ0`, as in the collective step). Call it before the winner
+    /// is updated; the winner itself then takes the collective step [`Units::learn_output`]
+    /// (for it, (20) is an identity), the others [`Units::pull_output`]. When the Jacobian update
+    /// is skipped (small `Δv`), no `A` is pulled.
+    pub fn tight_goal(&self, winner: usize, eps_prime: f64, step: &OutputStep) -> TightGoal {
+        let a0 = self.a[winner];
+        let (a_star, a_new) = if step.update_a {
+            let err = step.dtheta - a0 * step.dv;
+            let a_star = a0 + (err * step.inv_dv2) * step.dv.transpose();
+            let a_new = a0 + (err * (eps_prime * step.inv_dv2)) * step.dv.transpose();
+            (Some(a_star), a_new)
+        } else {
+            (None, a0)
+        };
+        let theta0 = self.theta[winner];
+        let delta_theta = step.theta0 - theta0 - a_new * (step.v0 - self.w[winner]);
+        TightGoal {
+            a_star,
+            theta_star: theta0 + delta_theta,
+        }
+    }
+}
+
+/// The units' arrays borrowed as slices: the update loops keep the three pointers and lengths in
+/// registers instead of reloading them from the `Vec`s after every store (the kernels are the
+/// same code either way).
+pub(crate) struct UnitsMut<'a> {
+    w: &'a mut [Vector4<f64>],
+    theta: &'a mut [Vector3<f64>],
+    a: &'a mut [Matrix3x4<f64>],
+}
+
+impl UnitsMut<'_> {
     /// Eqs. (9), (5), (10), (4) for unit `i` with rate `c = ε' g'(k)` (or `ε' h'_rs`), in this
     /// order: `ΔA` with the old `A`, then `A += c ΔA`, then `Δθ` with the updated `A` and the
-    /// old `w`, then `θ += c Δθ`. `w` is updated afterwards by [`Units::learn_input`].
+    /// old `w`, then `θ += c Δθ`. `w` is updated afterwards by [`UnitsMut::learn_input`].
     ///
     /// `A_new (v0 - w)` is evaluated as `A (v0 - w) + c ‖Δv‖⁻² e (Δvᵀ (v0 - w))` with
     /// `e = Δθ - A Δv`, the same value (to rounding) with one pass over `A` instead of two.
@@ -127,30 +190,6 @@ impl Units {
     pub fn learn_input(&mut self, i: usize, c: f64, u: &Vector4<f64>) {
         let w = &mut self.w[i];
         *w += (u - *w) * c;
-    }
-
-    /// Eq. (20): the goal `A* = A_μ0 + ΔA_μ0`, `θ* = θ_μ0 + Δθ_μ0` computed by the winner alone,
-    /// with (9) and (10) evaluated in the order of [`Units::learn_output`] (so `Δθ_μ0` uses the
-    /// winner's updated `A_μ0 + ε' ΔA_μ0`, as in the collective step). Call it before the winner
-    /// is updated; the winner itself then takes the collective step [`Units::learn_output`]
-    /// (for it, (20) is an identity), the others [`Units::pull_output`]. When the Jacobian update
-    /// is skipped (small `Δv`), no `A` is pulled.
-    pub fn tight_goal(&self, winner: usize, eps_prime: f64, step: &OutputStep) -> TightGoal {
-        let a0 = self.a[winner];
-        let (a_star, a_new) = if step.update_a {
-            let err = step.dtheta - a0 * step.dv;
-            let a_star = a0 + (err * step.inv_dv2) * step.dv.transpose();
-            let a_new = a0 + (err * (eps_prime * step.inv_dv2)) * step.dv.transpose();
-            (Some(a_star), a_new)
-        } else {
-            (None, a0)
-        };
-        let theta0 = self.theta[winner];
-        let delta_theta = step.theta0 - theta0 - a_new * (step.v0 - self.w[winner]);
-        TightGoal {
-            a_star,
-            theta_star: theta0 + delta_theta,
-        }
     }
 }
 
