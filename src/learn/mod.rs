@@ -33,13 +33,16 @@
 //! (5); then `Δθ` of (10) with the **updated** `A` and the old `w`; `θ += ε' g' Δθ` (4). Then, for
 //! every unit of the input neighbourhood, `w += ε g (u - w)` (3). The same for the SOM with
 //! (12)-(14). All units use the ranking made before any update (at recall time), and the
-//! parameters `p(t)` of the step count `t` at recall time; `t` is then incremented.
+//! parameters `p(t)` of the step count `t` at recall time; `t` is then incremented. A unit's
+//! updates read and write only that unit, so the neural gas does both sides per rank in one
+//! pass (output, then input, for each unit), which gives the same values.
 //!
 //! # Truncation
 //!
 //! Units whose weight (`g`, `g'`, `g_mix`, `h`, `h'`, `h_mix`) is below the configured `cutoff`
 //! (default 1e-6, relative to the winner's 1) are skipped; for the neural gas only those ranks
-//! are sorted (partial selection, then a sort of the first `K`). `cutoff = 0` is the exact
+//! are sorted (a counting sort into buckets, then an insertion sort of the buckets that hold
+//! the first `K`; see `rank::rank_closest`). `cutoff = 0` is the exact
 //! untruncated algorithm; the tests bound the difference.
 //!
 //! # Robustness

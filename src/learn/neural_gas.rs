@@ -249,9 +249,10 @@ impl NeuralGas {
 
 impl Learner for NeuralGas {
     /// Eq. (2): the units sorted by `‖w_μ - u_target‖` (ties: lower index first), as far as the
-    /// largest of `g`, `g'`, `g_mix` stays above the cutoff (partial selection, then a sort of
-    /// those `K` ranks: `O(N + K log K)`, see `rank_closest`); then (16)-(17) over the ranks
-    /// with `g_mix(k) >= cutoff`.
+    /// largest of `g`, `g'`, `g_mix` stays above the cutoff (a counting sort into buckets, then
+    /// an insertion sort of the buckets up to those `K` ranks: `O(N)` for spread distances, a
+    /// comparison sort `O(N + K log K)` when many units are at nearly the same distance; see
+    /// `rank_closest`); then (16)-(17) over the ranks with `g_mix(k) >= cutoff`.
     fn recall_into(&self, u_target: &Vector4<f64>, recall: &mut Recall) -> Result<(), LearnError> {
         check_finite("u_target", u_target.as_slice())?;
         #[cfg(target_arch = "x86_64")]

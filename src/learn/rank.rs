@@ -248,7 +248,7 @@ mod tests {
                         Vector4::from_fn(|_, _| c + spread * rng.random::<f64>())
                     })
                     .map(|v| {
-                        if case >= 4 && case < 8 {
+                        if (4..8).contains(&case) {
                             (v * 0.5).map(f64::round)
                         } else {
                             v
