@@ -86,47 +86,32 @@ impl Units {
         }
     }
 
-    /// Eqs. (9), (5), (10), (4) for unit `i` with rate `c = ε' g'(k)` (or `ε' h'_rs`), in this
-    /// order: `ΔA` with the old `A`, then `A += c ΔA`, then `Δθ` with the updated `A` and the
-    /// old `w`, then `θ += c Δθ`. `w` is updated afterwards by [`Units::learn_input`].
-    ///
-    /// `A_new (v0 - w)` is evaluated as `A (v0 - w) + c ‖Δv‖⁻² e (Δvᵀ (v0 - w))` with
-    /// `e = Δθ - A Δv`, the same value (to rounding) with one pass over `A` instead of two.
+    /// The arrays as slices, for the update loops (see [`UnitsMut`]).
+    #[inline(always)]
+    pub fn view(&mut self) -> UnitsMut<'_> {
+        UnitsMut {
+            w: &mut self.w,
+            theta: &mut self.theta,
+            a: &mut self.a,
+        }
+    }
+
+    /// [`UnitsMut::learn_output`].
     #[inline(always)]
     pub fn learn_output(&mut self, i: usize, c: f64, step: &OutputStep) {
-        let a = &mut self.a[i];
-        let x = step.v0 - self.w[i];
-        // A (v0 - w) with the old A
-        let mut a_x = *a * x;
-        if step.update_a {
-            // (9): ΔA = ‖Δv‖⁻² (Δθ - A Δv) Δvᵀ ;  (5): A += ε' g' ΔA
-            let err = (step.dtheta - *a * step.dv) * (c * step.inv_dv2);
-            *a += err * step.dv.transpose();
-            a_x += err * step.dv.dot(&x);
-        }
-        // (10): Δθ = θ0_out - θ - A (v0 - w), with the updated A ;  (4): θ += ε' g' Δθ
-        let theta = &mut self.theta[i];
-        let dtheta = step.theta0 - *theta - a_x;
-        *theta += dtheta * c;
+        self.view().learn_output(i, c, step)
     }
 
-    /// Eq. (21) with (4)-(5): pull unit `i` toward the common goal `(A*, θ*)` of (20) with rate
-    /// `c = ε' g'(k)`.
-    #[inline]
+    /// [`UnitsMut::pull_output`].
+    #[inline(always)]
     pub fn pull_output(&mut self, i: usize, c: f64, goal: &TightGoal) {
-        if let Some(a_star) = &goal.a_star {
-            let a = &mut self.a[i];
-            *a += (a_star - *a) * c;
-        }
-        let theta = &mut self.theta[i];
-        *theta += (goal.theta_star - *theta) * c;
+        self.view().pull_output(i, c, goal)
     }
 
-    /// Eq. (3) / (12): `w += ε g(k) (u - w)` with `c = ε g(k)` (or `ε h_rs`).
-    #[inline]
+    /// [`UnitsMut::learn_input`].
+    #[inline(always)]
     pub fn learn_input(&mut self, i: usize, c: f64, u: &Vector4<f64>) {
-        let w = &mut self.w[i];
-        *w += (u - *w) * c;
+        self.view().learn_input(i, c, u)
     }
 
     /// Eq. (20): the goal `A* = A_μ0 + ΔA_μ0`, `θ* = θ_μ0 + Δθ_μ0` computed by the winner alone,
@@ -151,6 +136,60 @@ impl Units {
             a_star,
             theta_star: theta0 + delta_theta,
         }
+    }
+}
+
+/// The units' arrays borrowed as slices: the update loops keep the three pointers and lengths in
+/// registers instead of reloading them from the `Vec`s after every store (the kernels are the
+/// same code either way).
+pub(crate) struct UnitsMut<'a> {
+    w: &'a mut [Vector4<f64>],
+    theta: &'a mut [Vector3<f64>],
+    a: &'a mut [Matrix3x4<f64>],
+}
+
+impl UnitsMut<'_> {
+    /// Eqs. (9), (5), (10), (4) for unit `i` with rate `c = ε' g'(k)` (or `ε' h'_rs`), in this
+    /// order: `ΔA` with the old `A`, then `A += c ΔA`, then `Δθ` with the updated `A` and the
+    /// old `w`, then `θ += c Δθ`. `w` is updated afterwards by [`UnitsMut::learn_input`].
+    ///
+    /// `A_new (v0 - w)` is evaluated as `A (v0 - w) + c ‖Δv‖⁻² e (Δvᵀ (v0 - w))` with
+    /// `e = Δθ - A Δv`, the same value (to rounding) with one pass over `A` instead of two.
+    #[inline(always)]
+    pub fn learn_output(&mut self, i: usize, c: f64, step: &OutputStep) {
+        let a = &mut self.a[i];
+        let x = step.v0 - self.w[i];
+        // A (v0 - w) with the old A
+        let mut a_x = *a * x;
+        if step.update_a {
+            // (9): ΔA = ‖Δv‖⁻² (Δθ - A Δv) Δvᵀ ;  (5): A += ε' g' ΔA
+            let err = (step.dtheta - *a * step.dv) * (c * step.inv_dv2);
+            *a += err * step.dv.transpose();
+            a_x += err * step.dv.dot(&x);
+        }
+        // (10): Δθ = θ0_out - θ - A (v0 - w), with the updated A ;  (4): θ += ε' g' Δθ
+        let theta = &mut self.theta[i];
+        let dtheta = step.theta0 - *theta - a_x;
+        *theta += dtheta * c;
+    }
+
+    /// Eq. (21) with (4)-(5): pull unit `i` toward the common goal `(A*, θ*)` of (20) with rate
+    /// `c = ε' g'(k)`.
+    #[inline(always)]
+    pub fn pull_output(&mut self, i: usize, c: f64, goal: &TightGoal) {
+        if let Some(a_star) = &goal.a_star {
+            let a = &mut self.a[i];
+            *a += (a_star - *a) * c;
+        }
+        let theta = &mut self.theta[i];
+        *theta += (goal.theta_star - *theta) * c;
+    }
+
+    /// Eq. (3) / (12): `w += ε g(k) (u - w)` with `c = ε g(k)` (or `ε h_rs`).
+    #[inline(always)]
+    pub fn learn_input(&mut self, i: usize, c: f64, u: &Vector4<f64>) {
+        let w = &mut self.w[i];
+        *w += (u - *w) * c;
     }
 }
 
@@ -238,7 +277,7 @@ impl Mix {
 
     /// Adds `g · (θ_i + A_i (u - w_i))` to the sum of (16), `g · A_i` to that of (18) and `g`
     /// to `s` of (17).
-    #[inline]
+    #[inline(always)]
     pub fn add(&mut self, units: &Units, i: usize, g: f64, u: &Vector4<f64>) {
         let a = &units.a[i];
         self.s += g;
