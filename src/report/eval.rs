@@ -2,7 +2,7 @@
 //! evaluation, read by column name.
 
 use super::ReportError;
-use super::trials::split_csv;
+use super::trials::{check_row_schema, split_csv};
 use std::path::Path;
 
 /// One move's figures at one evaluation (mm; `None` when no target got that far).
@@ -69,14 +69,12 @@ impl Eval {
             }
             let f = split_csv(l);
             let line = i + 2;
-            let v = f.get(cv).map(String::as_str).unwrap_or("");
-            if !v.parse::<u32>().is_ok_and(|v| (1..=supported).contains(&v)) {
-                return Err(ReportError::Schema {
-                    path: path.to_path_buf(),
-                    found: format!("{v:?} (line {line})"),
-                    supported: format!("1 to {supported}"),
-                });
-            }
+            check_row_schema(
+                path,
+                f.get(cv).map(String::as_str).unwrap_or(""),
+                line,
+                supported,
+            )?;
             let int = |c: usize| f.get(c).and_then(|s| s.parse::<usize>().ok());
             let num = |c: Option<usize>| {
                 c.and_then(|c| f.get(c))

@@ -41,6 +41,25 @@ pub struct Trials {
     pub rows: Vec<Row>,
 }
 
+/// A CSV row's `schema_version` value `v` (at `line` of `path`): a version from 1 to
+/// `supported`, or [`ReportError::Schema`] naming the file, the line and the versions.
+pub(super) fn check_row_schema(
+    path: &Path,
+    v: &str,
+    line: usize,
+    supported: u32,
+) -> Result<(), ReportError> {
+    if v.parse::<u32>().is_ok_and(|v| (1..=supported).contains(&v)) {
+        Ok(())
+    } else {
+        Err(ReportError::Schema {
+            path: path.to_path_buf(),
+            found: format!("{v:?} (line {line})"),
+            supported: format!("1 to {supported}"),
+        })
+    }
+}
+
 pub(super) fn split_csv(line: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut cur = String::new();
@@ -96,14 +115,8 @@ impl Trials {
             }
             let f = split_csv(l);
             // Files before the column are version 1.
-            if let Some(v) = cv.and_then(|c| f.get(c))
-                && !v.parse::<u32>().is_ok_and(|v| (1..=supported).contains(&v))
-            {
-                return Err(ReportError::Schema {
-                    path: path.to_path_buf(),
-                    found: format!("{v:?} (line {})", i + 2),
-                    supported: format!("1 to {supported}"),
-                });
+            if let Some(v) = cv.and_then(|c| f.get(c)) {
+                check_row_schema(path, v, i + 2, supported)?;
             }
             let trial =
                 f.get(ct)
