@@ -109,7 +109,7 @@ fn main() -> Result<()> {
         Some(p) => Scenario::load(p).map_err(|e| anyhow::anyhow!("{e}"))?,
         None => Scenario::default(),
     }
-    .resolved();
+    .resolve();
     let model = ArmModel::puma562()?;
     let checker = SafetyChecker::new(scn.safety.clone());
     let mut sampler = TargetSampler::new(scn.sampler, a.seed);

@@ -35,8 +35,7 @@ use nalgebra::Vector4;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
-use visuomotor::experiment::{self, LearnerPolicy, RunControl, RunSummary, Stream};
+use visuomotor::experiment::{self, LearnerPolicy, Run, RunSummary, Stream};
 use visuomotor::learn::{
     self, JacobianUpdate, LearnError, LearnOutcome, Learner, LearnerConfig, LearnerState,
     NeuralGasConfig, Recall, STATE_FORMAT_OLDEST, STATE_FORMAT_VERSION, Schedule, StepParams,
@@ -342,21 +341,24 @@ fn main() -> Result<()> {
         scn.trials = trials;
     }
     // The defaults that derive from the scenario (the initial boxes from the cameras and the
-    // sampler), as `experiment::run` fills them in for the built-in learners.
-    let scn = scn.resolved();
+    // sampler), as a run fills them in for the built-in learners.
+    let scn = scn.resolve();
     let seed = experiment::stream_seed(scn.seed, Stream::Learner);
-    let stop = AtomicBool::new(false);
 
     // The learner of one's own, through the same loop as the built-in ones.
     let table_dir = a.out.join("nearest_table");
     let table = NearestTable::new(&scn.learner.config, seed)?;
-    let mut policy = LearnerPolicy::new(Box::new(table));
+    let mut policy = LearnerPolicy::named(Box::new(table), "nearest_table");
     eprintln!(
         "nearest table: {} trials into {}",
         scn.trials,
         table_dir.display()
     );
-    experiment::run_with(&scn, &table_dir, &mut policy, RunControl::new(&stop))?;
+    Run::new(&scn)
+        .out(&table_dir)
+        .policy(&mut policy)
+        .oracle(false)
+        .start()?;
     // Its learner_state.json restores it, and it saves the same state again.
     let path = table_dir.join("learner_state.json");
     let text = std::fs::read_to_string(&path).with_context(|| path.display().to_string())?;
@@ -375,7 +377,7 @@ fn main() -> Result<()> {
     };
     let ng_dir = a.out.join(folder);
     eprintln!("{name}: {} trials into {}", scn.trials, ng_dir.display());
-    experiment::run(&scn, &ng_dir, RunControl::new(&stop))?;
+    Run::new(&scn).out(&ng_dir).oracle(false).start()?;
 
     println!(
         "{} on the kinematic rig, {} trials, seed {}:",

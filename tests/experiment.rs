@@ -12,6 +12,8 @@ mod evaluation;
 mod figures_seeds;
 #[path = "experiment/generalisation.rs"]
 mod generalisation;
+#[path = "experiment/own_policy.rs"]
+mod own_policy;
 #[path = "experiment/provenance.rs"]
 mod provenance;
 #[path = "experiment/resume.rs"]
@@ -26,7 +28,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
 use visuomotor::experiment::output::Averages;
-use visuomotor::experiment::{self, OnTrial, RunControl, TrialRecord};
+use visuomotor::experiment::{self, OnTrial, Run, TrialRecord};
 use visuomotor::report::Trials;
 use visuomotor::scenario::{RigKind, Scenario};
 
@@ -187,16 +189,18 @@ fn an_interrupted_run_leaves_valid_files_for_the_trials_done() {
     let out = tmp("interrupt");
     let scn = scenario("trials = 200\nrig = \"kinematic\"\n");
     let stop = AtomicBool::new(false);
-    let s = experiment::run(
-        &scn,
-        &out,
-        RunControl::new(&stop).observe(&mut OnTrial(|r: &TrialRecord, _: &Averages| {
-            if r.trial == 25 {
-                stop.store(true, Ordering::SeqCst)
-            }
-        })),
-    )
-    .unwrap();
+    let mut obs = OnTrial(|r: &TrialRecord, _: &Averages| {
+        if r.trial == 25 {
+            stop.store(true, Ordering::SeqCst)
+        }
+    });
+    let s = Run::new(&scn.resolve())
+        .out(&out)
+        .stop_when(&stop)
+        .observe(&mut obs)
+        .start()
+        .unwrap()
+        .summary;
     assert!(s.interrupted);
     assert_eq!(s.trials_done, 25);
     assert_eq!(
@@ -336,10 +340,14 @@ fn oracle_runs_on_the_same_targets() {
     let mut scn = scenario("seed = 5\ntrials = 30\nrig = \"kinematic\"\noracle = true\n");
     scn.rig = RigKind::Kinematic;
     run(&scn, &out);
-    let stop = AtomicBool::new(false);
     let mut o = experiment::oracle::Oracle::new();
-    let so =
-        experiment::run_with(&scn, &out.join("oracle"), &mut o, RunControl::new(&stop)).unwrap();
+    let so = Run::new(&scn.resolve())
+        .out(out.join("oracle"))
+        .policy(&mut o)
+        .oracle(false)
+        .start()
+        .unwrap()
+        .summary;
     let read = |p: &Path| -> Vec<String> {
         let text = std::fs::read_to_string(p).unwrap();
         let x = text
@@ -451,10 +459,8 @@ fn disturbance_events_act_on_the_trials_they_cover() {
 #[test]
 fn a_policy_of_ones_own_runs_through_the_same_loop() {
     use nalgebra::Vector4;
-    use visuomotor::camera::StereoCameras;
-    use visuomotor::experiment::{Policy, PolicyError};
-    use visuomotor::learn::{LearnOutcome, TrialData};
-    use visuomotor::rig::Rig;
+    use visuomotor::experiment::{FirstLook, Learned, Next, Policy, PolicyError, Truth};
+    use visuomotor::learn::TrialData;
     use visuomotor::robot::Joints;
 
     #[derive(Debug)]
@@ -469,32 +475,42 @@ fn a_policy_of_ones_own_runs_through_the_same_loop() {
     /// A baseline that never answers: every seen target fails at the coarse move.
     struct Refuses;
     impl Policy for Refuses {
+        fn name(&self) -> &str {
+            "refuses"
+        }
+        fn learns(&self) -> bool {
+            false
+        }
         fn coarse(
             &mut self,
             _: &Vector4<f64>,
-            _: &dyn Rig,
-            _: &StereoCameras,
+            _: Option<&FirstLook>,
+            _: &Truth,
         ) -> Result<Joints, PolicyError> {
-            Err(PolicyError::Other(Box::new(NoIdea)))
+            Err(PolicyError::other(NoIdea))
         }
         fn fine(
             &mut self,
+            _: usize,
             _: &Joints,
             _: &Vector4<f64>,
-            _: &dyn Rig,
-            _: &StereoCameras,
-        ) -> Result<Joints, PolicyError> {
+            _: &Truth,
+        ) -> Result<Next, PolicyError> {
             Err(PolicyError::FineWithoutCoarse)
         }
-        fn learn(&mut self, _: &TrialData) -> Result<Option<LearnOutcome>, PolicyError> {
+        fn learn(&mut self, _: &TrialData) -> Result<Option<Learned>, PolicyError> {
             Ok(None)
         }
     }
 
     let out = tmp("own-policy");
     let scn = scenario("seed = 8\ntrials = 20\nrig = \"kinematic\"\n");
-    let stop = AtomicBool::new(false);
-    let s = experiment::run_with(&scn, &out, &mut Refuses, RunControl::new(&stop)).unwrap();
+    let s = Run::new(&scn.resolve())
+        .out(&out)
+        .policy(&mut Refuses)
+        .start()
+        .unwrap()
+        .summary;
     assert_eq!(s.trials_done, 20);
     assert_eq!(s.ok_trials, 0);
     assert!(s.failed.get("coarse_output_invalid").copied().unwrap_or(0) >= 1);

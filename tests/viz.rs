@@ -5,9 +5,8 @@ mod common;
 use rerun::log::{Chunk, LogMsg};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use visuomotor::experiment::Run;
 use visuomotor::experiment::TrialObserver;
-use visuomotor::experiment::{self, RunControl};
 use visuomotor::scenario::Scenario;
 use visuomotor::viz::{self, RerunTarget, VizConfig};
 
@@ -49,20 +48,12 @@ fn scenario(dir: &Path) -> (Scenario, PathBuf) {
 }
 
 fn run(scn: &Scenario, out: &Path, observer: Option<&mut dyn TrialObserver>) {
-    let stop = AtomicBool::new(false);
-    experiment::run(
-        scn,
-        out,
-        RunControl {
-            stop: &stop,
-            // Re-borrowed: the observer's lifetime shortened to the run's.
-            observers: observer
-                .map(|o| o as &mut dyn TrialObserver)
-                .into_iter()
-                .collect(),
-        },
-    )
-    .unwrap();
+    let scn = scn.resolve();
+    let mut run = Run::new(&scn).out(out).oracle(false);
+    if let Some(o) = observer {
+        run = run.observe(o);
+    }
+    run.start().unwrap();
 }
 
 /// Per entity path of the recording (not the blueprint): the timelines and the `trial` values

@@ -17,8 +17,6 @@ use crate::robot::RobotError;
 use crate::validate::ConfigError;
 use std::path::PathBuf;
 
-use super::oracle::OracleError;
-
 /// Why a run of the experiment stopped before its end.
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {
@@ -81,6 +79,14 @@ pub enum ExperimentError {
     /// of another schema version, of another scenario.
     #[error("{}: {problem}", path.display())]
     Checkpoint { path: PathBuf, problem: String },
+    /// A policy could not give its state (for a checkpoint or its saved state), or a
+    /// checkpoint's state did not fit it.
+    #[error("the state of the policy `{name}`")]
+    PolicyState {
+        name: String,
+        #[source]
+        source: PolicyError,
+    },
     /// `[learner] from` names a network that cannot start this run.
     #[error(transparent)]
     StartFrom(#[from] super::start_from::StartFrom),
@@ -91,9 +97,11 @@ pub enum ExperimentError {
 #[error(transparent)]
 pub struct DisturbanceError(#[from] pub CameraError);
 
-/// Why a [`super::Policy`] gave no move or no learning step. Its text is the `detail` of the
-/// failed trial.
+/// Why a [`super::Policy`] gave no move, no learning step or no state. Its text is the
+/// `detail` of the failed trial. Names no policy of its own: a policy's own failures go into
+/// [`PolicyError::Other`] (the oracle's among them).
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum PolicyError {
     /// `fine` was called without a `coarse` move before it in this trial.
     #[error("fine move without a coarse move")]
@@ -104,12 +112,22 @@ pub enum PolicyError {
     /// The learner refused (a non-finite input, a stale recall, ...).
     #[error(transparent)]
     Learner(#[from] LearnError),
-    /// The oracle found no move.
-    #[error(transparent)]
-    Oracle(#[from] OracleError),
+    /// The policy keeps no state to put back (`restore_state` of a policy without one).
+    #[error("this policy keeps no state between trials")]
+    NoState,
+    /// A saved state that does not fit the policy (its text says why).
+    #[error("its saved state: {0}")]
+    BadState(String),
     /// A policy of one's own failed, with its own error.
     #[error(transparent)]
     Other(Box<dyn std::error::Error + Send + Sync>),
+}
+
+impl PolicyError {
+    /// A policy's own error.
+    pub fn other(e: impl std::error::Error + Send + Sync + 'static) -> Self {
+        PolicyError::Other(Box::new(e))
+    }
 }
 
 /// Why the lamp was not observed after a move. Its text is the `detail` of the failed trial.

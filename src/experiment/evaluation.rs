@@ -7,8 +7,9 @@
 //! it uses a copy of the training cameras as they are (the disturbances in force) and the
 //! trial's encoder offset; its targets and its camera noise come from streams of their own
 //! ([`Stream::EvalTargets`], [`Stream::EvalCameras`]) seeded from `[evaluation] seed`, not the
-//! run's `seed`, and restarted at each evaluation; the network is borrowed shared
-//! ([`FrozenPolicy`]) and cannot learn. So each evaluation is a function of the network, the
+//! run's `seed`, and restarted at each evaluation; the policy is its frozen copy
+//! ([`Policy::frozen`]: a learner's network borrowed shared, [`super::FrozenPolicy`]), which
+//! does not learn. So each evaluation is a function of the network, the
 //! geometry and the disturbances alone (no state from one evaluation to the next), and a run
 //! with `[evaluation]` writes the same `trials.csv` as one without.
 //!
@@ -17,14 +18,12 @@
 //! `on_rejected`), without the learning step.
 
 use super::error::ExperimentError;
-use super::learner_policy::FrozenPolicy;
 use super::output::TrialRecord;
 use super::policy::Policy;
 use super::rig_factory::build_rig;
 use super::stream::{Stream, stream_seed};
 use super::trial::TrialContext;
 use crate::camera::StereoCameras;
-use crate::learn::Learner;
 use crate::rig::Rig;
 use crate::robot::{Joints, Segment, rest_pose};
 use crate::safety::TargetSampler;
@@ -100,12 +99,12 @@ pub struct EvalConditions<'a> {
     pub offset: &'a Vector3<f64>,
 }
 
-/// Measure `net`, frozen, on the test targets under `cond`: one record per target (trial
-/// numbers 1..=targets), or `None` if `stop` was set during it.
+/// Measure `policy` (a frozen copy: [`Policy::frozen`]) on the test targets under `cond`: one
+/// record per target (trial numbers 1..=targets), or `None` if `stop` was set during it.
 pub fn evaluate(
     scn: &Scenario,
     eval: &Evaluation,
-    net: &dyn Learner,
+    policy: &mut dyn Policy,
     cond: &EvalConditions,
     stop: &AtomicBool,
 ) -> Result<Option<Vec<TrialRecord>>, ExperimentError> {
@@ -119,7 +118,6 @@ pub fn evaluate(
     // Never drawn from: each trial's target is given.
     let mut sampler = TargetSampler::new(scn.sampler, stream_seed(eval.seed, Stream::EvalTargets));
     let rest = rest_pose();
-    let mut policy = FrozenPolicy::new(net);
     let mut records = Vec::with_capacity(targets.len());
     for (i, q) in targets.into_iter().enumerate() {
         if stop.load(Ordering::Relaxed) {
@@ -131,7 +129,7 @@ pub fn evaluate(
             cams: &cams,
             sampler: &mut sampler,
             cam_rng: &mut cam_rng,
-            policy: &mut policy,
+            policy: &mut *policy,
             scn,
             rest: &rest,
             offset: cond.offset,
@@ -274,18 +272,18 @@ impl Evaluator {
         self.last == Some(step)
     }
 
-    /// Measure the network after `step` learning steps (`trial` training trials done) and
-    /// append its row. Nothing is written if `stop` is set during it.
+    /// Measure the policy's frozen copy after `step` steps of its clock (`trial` training
+    /// trials done) and append its row. Nothing is written if `stop` is set during it.
     pub(super) fn measure(
         &mut self,
         scn: &Scenario,
         step: usize,
         trial: usize,
-        net: &dyn Learner,
+        frozen: &mut dyn Policy,
         cond: &EvalConditions,
         stop: &AtomicBool,
     ) -> Result<(), ExperimentError> {
-        let Some(records) = evaluate(scn, &self.eval, net, cond, stop)? else {
+        let Some(records) = evaluate(scn, &self.eval, frozen, cond, stop)? else {
             return Ok(());
         };
         let row = eval_row(step, trial, scn.fine_moves, &records);

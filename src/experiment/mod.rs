@@ -1,5 +1,5 @@
 //! The split-brain experiment of section III-C, driven by a
-//! [`Scenario`](crate::scenario::Scenario).
+//! [`ResolvedScenario`](crate::scenario::ResolvedScenario) and started by [`Run`].
 //!
 //! One trial:
 //! 1. *Set-target mode*: the arm moves to a random safe pose (uniform in the sampler's joint
@@ -19,23 +19,25 @@
 //! # Layout
 //! | file | what |
 //! |---|---|
-//! | `run.rs` | [`run`], [`run_with`], [`run_with_oracle`], [`RunControl`], [`RunOutcome`]: a whole run |
+//! | `run.rs` | [`Run`] (the one way to start a run: a builder), [`RunResult`] |
+//! | `run/pass.rs` | one pass of a policy over the trials: events, evaluation, checkpoints, files |
 //! | `run/checkpoint.rs` | [`Checkpoint`]: `checkpoint.json`, what a run needs to go on bit-identically |
-//! | `run/resume.rs` | [`resume_with_oracle`], [`scenario_of`]: a run folder going on from its checkpoints |
-//! | `trial.rs` | one trial: set-target mode, the coarse move, the fine moves, the learning step |
-//! | `policy.rs` | the [`Policy`] trait: what drives the arm; a baseline of one's own plugs in here |
-//! | `learner_policy.rs` | [`LearnerPolicy`]: the learner as the policy |
-//! | `evaluation.rs` | the held-out evaluation of `[evaluation]`: [`evaluate`], `eval.csv` |
+//! | `run/resume.rs` | [`scenario_of`], [`checkpoint_trial`]: what `--resume` reads of a run folder |
+//! | `trial.rs` | one trial: set-target mode, the first look, the coarse move, the fine moves, the learning step |
+//! | `policy.rs` | the [`Policy`] trait: the one extension point, what drives the arm ([`Truth`], [`FirstLook`], [`Next`], [`Learned`]) |
+//! | `learner_policy.rs` | [`LearnerPolicy`]: a learner as the policy; [`FrozenPolicy`], its frozen copy |
 //! | `oracle.rs` | [`oracle::Oracle`]: the baseline that knows the true geometry |
+//! | `evaluation.rs` | the held-out evaluation of `[evaluation]`: [`evaluate`], `eval.csv` |
 //! | `observer.rs` | the [`TrialObserver`] hook, [`NoObserver`], [`OnTrial`] |
 //! | `disturbance.rs` | [`Disturbances`]: the scenario's events at a trial, put into the cameras |
 //! | `rig_factory.rs` | [`build_rig`], [`build_rig_with_model`] |
 //! | `observe.rs` | [`observe`]: what the cameras see where the arm is; [`lamp_at`] |
 //! | `rest.rs` | [`go_to_rest`] |
+//! | `start_from.rs` | [`start_from`]: `[learner] from`, a run starting from a saved network |
 //! | `stream.rs` | [`Stream`], [`stream_seed`]: the run's independent random streams |
 //! | `table.rs` | [`results_table`], [`sweep_table`]: `sweep.csv`; [`sweep_stats_table`]: `sweep-stats.csv` |
 //! | `error.rs` | [`ExperimentError`], [`PolicyError`], [`ObserveError`], [`DisturbanceError`] |
-//! | `output/` | [`output`]: the results files, the records, the moving averages, the summary |
+//! | `output/` | [`output`]: the results files, the records and statuses, the moving averages, the summary |
 
 mod disturbance;
 mod error;
@@ -62,16 +64,16 @@ pub use evaluation::{
 pub use learner_policy::{FrozenPolicy, LearnerPolicy};
 pub use observe::{lamp_at, observe};
 pub use observer::{NoObserver, OnTrial, TrialObserver};
-pub use output::{ALPHA, Executed, MovePose, RunSummary, Stage, TrialRecord};
-pub use policy::Policy;
+pub use output::{ALPHA, Executed, MovePose, RunSummary, Stage, TrialRecord, TrialStatus};
+pub use policy::{FirstLook, Learned, Next, Policy, Truth};
 pub use rest::go_to_rest;
 pub use rig_factory::{build_rig, build_rig_with_model};
 pub use run::{
-    CHECKPOINT_FILE, CHECKPOINT_SCHEMA_VERSION, Checkpoint, Resumed, RunControl, RunOutcome,
-    checkpoint_trial, resume_with_oracle, run, run_with, run_with_oracle, scenario_of,
+    AveragesState, CHECKPOINT_FILE, CHECKPOINT_SCHEMA_VERSION, Checkpoint, Run, RunResult,
+    checkpoint_trial, scenario_of,
 };
 pub use start_from::{StartFrom, StartFromError, start_from};
 pub use stream::{Stream, stream_seed};
 pub use table::{
-    SweepRow, plan_stats_table, plan_table, results_table, sweep_stats_table, sweep_table,
+    Outcome, SweepRow, plan_stats_table, plan_table, results_table, sweep_stats_table, sweep_table,
 };

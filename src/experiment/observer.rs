@@ -7,7 +7,7 @@ use super::output::Averages;
 use crate::camera::StereoCameras;
 use crate::learn::Learner;
 use crate::rig::Rig;
-use crate::scenario::Scenario;
+use crate::scenario::ResolvedScenario;
 
 /// Watches a run of the experiment. Every method gets shared references only: an observer reads
 /// the state, it never changes it (it draws its own random numbers, e.g. for rendered images),
@@ -17,7 +17,7 @@ pub trait TrialObserver {
     /// the learner before any learning step (`None` for the oracle).
     fn on_start(
         &mut self,
-        scn: &Scenario,
+        scn: &ResolvedScenario,
         rig: &dyn Rig,
         cams: &StereoCameras,
         learner: Option<&dyn Learner>,
@@ -48,7 +48,14 @@ pub trait TrialObserver {
 pub struct NoObserver;
 
 impl TrialObserver for NoObserver {
-    fn on_start(&mut self, _: &Scenario, _: &dyn Rig, _: &StereoCameras, _: Option<&dyn Learner>) {}
+    fn on_start(
+        &mut self,
+        _: &ResolvedScenario,
+        _: &dyn Rig,
+        _: &StereoCameras,
+        _: Option<&dyn Learner>,
+    ) {
+    }
     fn on_trial(
         &mut self,
         _: &TrialRecord,
@@ -66,7 +73,14 @@ impl TrialObserver for NoObserver {
 pub struct OnTrial<F: FnMut(&TrialRecord, &Averages)>(pub F);
 
 impl<F: FnMut(&TrialRecord, &Averages)> TrialObserver for OnTrial<F> {
-    fn on_start(&mut self, _: &Scenario, _: &dyn Rig, _: &StereoCameras, _: Option<&dyn Learner>) {}
+    fn on_start(
+        &mut self,
+        _: &ResolvedScenario,
+        _: &dyn Rig,
+        _: &StereoCameras,
+        _: Option<&dyn Learner>,
+    ) {
+    }
     fn on_trial(
         &mut self,
         rec: &TrialRecord,

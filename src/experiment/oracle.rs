@@ -8,10 +8,9 @@
 //! move: `θn = θ(n-1) + J⁺ (u_target - v(n-1))` with the true image Jacobian `J` at `θ(n-1)`.
 
 use super::error::PolicyError;
-use super::policy::Policy;
+use super::policy::{FirstLook, Learned, Next, Policy, Truth};
 use crate::camera::StereoCameras;
-use crate::learn::{LearnOutcome, TrialData};
-use crate::rig::Rig;
+use crate::learn::TrialData;
 use crate::robot::rest_pose;
 use crate::robot::{ArmModel, Joints};
 use nalgebra::{Matrix3, Matrix4x3, Vector4};
@@ -87,28 +86,42 @@ impl Oracle {
 }
 
 impl Policy for Oracle {
+    fn name(&self) -> &str {
+        "oracle"
+    }
+    /// It does not learn: run alone, each completed trial is one step of the clock.
+    fn learns(&self) -> bool {
+        false
+    }
     fn coarse(
         &mut self,
         u_target: &Vector4<f64>,
-        rig: &dyn Rig,
-        cams: &StereoCameras,
+        _: Option<&FirstLook>,
+        truth: &Truth,
     ) -> Result<Joints, PolicyError> {
         self.u_target = Some(*u_target);
-        Ok(Oracle::inverse(rig.model(), cams, u_target).ok_or(OracleError::NoInverse)?)
+        Oracle::inverse(truth.rig.model(), truth.cams, u_target)
+            .ok_or_else(|| PolicyError::other(OracleError::NoInverse))
     }
     fn fine(
         &mut self,
+        _: usize,
         theta_prev: &Joints,
         v_prev: &Vector4<f64>,
-        rig: &dyn Rig,
-        cams: &StereoCameras,
-    ) -> Result<Joints, PolicyError> {
+        truth: &Truth,
+    ) -> Result<Next, PolicyError> {
         let u = self.u_target.ok_or(PolicyError::FineWithoutCoarse)?;
-        let j = jacobian(rig.model(), cams, theta_prev).ok_or(OracleError::OutOfView)?;
-        let step = dls(&j, &(u - v_prev), 1e-9).ok_or(OracleError::SingularJacobian)?;
-        Ok(theta_prev + step)
+        let j = jacobian(truth.rig.model(), truth.cams, theta_prev)
+            .ok_or_else(|| PolicyError::other(OracleError::OutOfView))?;
+        let step = dls(&j, &(u - v_prev), 1e-9)
+            .ok_or_else(|| PolicyError::other(OracleError::SingularJacobian))?;
+        Ok(Next::Move(theta_prev + step))
     }
-    fn learn(&mut self, _: &TrialData) -> Result<Option<LearnOutcome>, PolicyError> {
+    fn learn(&mut self, _: &TrialData) -> Result<Option<Learned>, PolicyError> {
         Ok(None)
+    }
+    /// The oracle does not change: its frozen copy is a new oracle.
+    fn frozen(&self) -> Option<Box<dyn Policy + '_>> {
+        Some(Box::new(Oracle::new()))
     }
 }

@@ -1,440 +1,272 @@
-//! A whole run of a scenario: the trials in order, the scenario's events applied at their
-//! trials, the results written as the run goes, the observers told; its checkpoints
-//! (`checkpoint.rs`) and the resumption from one (`resume.rs`).
+//! A whole run of a scenario, started one way: the builder [`Run`]. A run is one pass of its
+//! policy over the scenario's trials (`pass.rs`) and, when asked, the oracle's pass on the same
+//! targets; it writes its results as it goes, its checkpoints (`checkpoint.rs`) and goes on
+//! from them (`resume.rs` reads them).
+//!
+//! ```no_run
+//! use visuomotor::experiment::Run;
+//! use visuomotor::scenario::Scenario;
+//!
+//! let scn = Scenario::load("scenarios/fig7-neural-gas.toml")?.resolve();
+//! let done = Run::new(&scn).out("out/fig7").start()?;
+//! println!("{:?}", done.summary.final_error_mm);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod checkpoint;
+mod pass;
 mod resume;
 
-pub use checkpoint::{CHECKPOINT_FILE, CHECKPOINT_SCHEMA_VERSION, Checkpoint};
-pub use resume::{Resumed, checkpoint_trial, resume_with_oracle, scenario_of};
+pub use checkpoint::{AveragesState, CHECKPOINT_FILE, CHECKPOINT_SCHEMA_VERSION, Checkpoint};
+pub use resume::{checkpoint_trial, scenario_of};
 
-use super::disturbance::Disturbances;
 use super::error::ExperimentError;
-use super::evaluation::{EvalConditions, Evaluator};
 use super::learner_policy::LearnerPolicy;
 use super::observer::TrialObserver;
-use super::oracle;
-use super::output::{Averages, ResultsWriter, RunSummary, TrialRecord};
+use super::oracle::Oracle;
+use super::output::RunSummary;
 use super::policy::Policy;
-use super::rig_factory::build_rig;
 use super::stream::{Stream, stream_seed};
-use super::trial::TrialContext;
-use crate::camera::StereoCameras;
 use crate::learn;
-use crate::rig::Rig;
-use crate::robot::{Joints, Segment, rest_pose};
-use crate::safety::TargetSampler;
-use crate::scenario::{Event, Now, Scenario};
-use nalgebra::Vector3;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use crate::scenario::ResolvedScenario;
+use pass::Pass;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
-/// What a run is told from outside.
-pub struct RunControl<'a> {
-    /// Set (e.g. by Ctrl-C) to stop after the current trial; the files stay valid.
-    pub stop: &'a AtomicBool,
-    /// Watch the run (the progress display, the Rerun visualisation), in this order; they only
-    /// read the state they are shown.
-    pub observers: Vec<&'a mut dyn TrialObserver>,
+/// A run that is never stopped from outside.
+static NEVER: AtomicBool = AtomicBool::new(false);
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunResult {
+    /// The policy's summary (`summary.json`).
+    pub summary: RunSummary,
+    /// The oracle pass's, when the run had one.
+    pub oracle: Option<RunSummary>,
+    /// For a resumed run: the trials done at the policy's checkpoint, and at the oracle's
+    /// (`None`: it had none and ran from its start).
+    pub resumed_from: Option<(usize, Option<usize>)>,
+    /// A resumed run whose every part had finished already: nothing was run or written.
+    pub already_finished: bool,
 }
 
-impl<'a> RunControl<'a> {
-    /// A run that stops when `stop` is set, watched by nobody.
-    pub fn new(stop: &'a AtomicBool) -> Self {
-        RunControl {
-            stop,
+/// The one way to start a run of a [`ResolvedScenario`]:
+///
+/// ```text
+/// Run::new(&resolved).out(dir).policy(&mut p).oracle(true).observe(&mut o).resume().start()
+/// ```
+///
+/// Without [`Run::policy`] the run's policy is the scenario's `[learner]` (its network built
+/// from the learner stream of the scenario's seed, or from `[learner] from`). Without
+/// [`Run::oracle`], the oracle pass runs as the scenario's `oracle` says; it goes into
+/// `OUT/oracle/`, borrows the policy's step clock (both see the same disturbances on the same
+/// targets) and has no held-out evaluation. The run refuses, before anything is written, a
+/// scenario whose memory estimate exceeds this machine's memory.
+pub struct Run<'r, 'o> {
+    scn: &'r ResolvedScenario,
+    out: PathBuf,
+    policy: Option<&'r mut dyn Policy>,
+    oracle: Option<bool>,
+    observers: Vec<&'o mut dyn TrialObserver>,
+    oracle_observers: Vec<&'o mut dyn TrialObserver>,
+    stop: &'r AtomicBool,
+    resume: bool,
+}
+
+impl<'r, 'o> Run<'r, 'o> {
+    /// A run of `scn` into `out/<scenario name>`, with its learner, watched by nobody.
+    pub fn new(scn: &'r ResolvedScenario) -> Self {
+        Run {
+            scn,
+            out: Path::new("out").join(&scn.name),
+            policy: None,
+            oracle: None,
             observers: Vec::new(),
+            oracle_observers: Vec::new(),
+            stop: &NEVER,
+            resume: false,
         }
     }
 
-    /// One more observer.
-    pub fn observe(mut self, observer: &'a mut dyn TrialObserver) -> Self {
+    /// The results folder (created if missing).
+    pub fn out(mut self, dir: impl Into<PathBuf>) -> Self {
+        self.out = dir.into();
+        self
+    }
+
+    /// The policy that drives the arm (default: the scenario's learner). Its state after the
+    /// run stays in it; with [`Run::resume`] it is first put back from the checkpoint.
+    pub fn policy(mut self, policy: &'r mut dyn Policy) -> Self {
+        self.policy = Some(policy);
+        self
+    }
+
+    /// Run the oracle pass or not (default: the scenario's `oracle`).
+    pub fn oracle(mut self, oracle: bool) -> Self {
+        self.oracle = Some(oracle);
+        self
+    }
+
+    /// One more observer of the policy's pass (the progress display, the Rerun recording), in
+    /// this order; they only read the state they are shown.
+    pub fn observe(mut self, observer: &'o mut dyn TrialObserver) -> Self {
         self.observers.push(observer);
         self
     }
-}
 
-/// Run one scenario (no sweep) with the learner, writing results into `out`. The defaults that
-/// derive from the scenario are filled in first ([`Scenario::resolved`]).
-pub fn run(scn: &Scenario, out: &Path, control: RunControl) -> Result<RunSummary, ExperimentError> {
-    run_learner(scn, out, control, None).map(|(summary, _)| summary)
-}
-
-/// [`run`], also giving the learning steps completed before each trial (the step clock).
-/// From its checkpoint `resume` if given.
-fn run_learner(
-    scn: &Scenario,
-    out: &Path,
-    control: RunControl,
-    resume: Option<&Checkpoint>,
-) -> Result<(RunSummary, Vec<usize>), ExperimentError> {
-    let scn = &scn.resolved();
-    scn.check_memory(1, crate::scenario::physical_memory())
-        .map_err(ExperimentError::TooLarge)?;
-    let net = match (resume, &scn.learner.from) {
-        (Some(cp), _) => checkpoint::learner_of(cp, scn, out)?,
-        (None, None) => learn::build(&scn.learner.config, stream_seed(scn.seed, Stream::Learner))?,
-        (None, Some(path)) => super::start_from::start_from(path, &scn.learner)?,
-    };
-    let mut policy = LearnerPolicy::new(net);
-    run_clocked(scn, out, &mut policy, control, None, resume)
-}
-
-/// The outcome of one run of a scenario: its sweep label (empty for a single run), the
-/// learner's summary and, when the scenario asks for it, the oracle's on the same targets.
-pub type RunOutcome = (String, RunSummary, Option<RunSummary>);
-
-/// Run one scenario (no sweep) with the learner into `dir`, then, if `scn.oracle`, the oracle
-/// baseline on the same targets into `dir/oracle`. `oracle_observers` watch the oracle's run.
-pub fn run_with_oracle<'a: 'b, 'b>(
-    scn: &Scenario,
-    dir: &Path,
-    control: RunControl<'a>,
-    oracle_observers: Vec<&'b mut dyn TrialObserver>,
-) -> Result<(RunSummary, Option<RunSummary>), ExperimentError> {
-    let stop = control.stop;
-    let (summary, steps) = run_learner(scn, dir, control, None)?;
-    let oracle = if scn.oracle {
-        let mut policy = oracle::Oracle::new();
-        let control = RunControl {
-            stop,
-            observers: oracle_observers,
-        };
-        // The oracle does not learn: events on the step clock happen at the trials at which
-        // they happened to the learner, so both see the same disturbances on the same targets.
-        let dir = dir.join("oracle");
-        Some(run_clocked(scn, &dir, &mut policy, control, Some(&steps), None)?.0)
-    } else {
-        None
-    };
-    Ok((summary, oracle))
-}
-
-/// Run one scenario with any policy. Events on the step clock follow the policy's own learning
-/// steps (a policy that does not learn stays at step 0).
-pub fn run_with(
-    scn: &Scenario,
-    out: &Path,
-    policy: &mut dyn Policy,
-    control: RunControl,
-) -> Result<RunSummary, ExperimentError> {
-    run_clocked(scn, out, policy, control, None, None).map(|(summary, _)| summary)
-}
-
-/// Run one scenario with any policy; the step clock from the policy's own learning steps, or
-/// from `borrowed_steps` (the learning steps before each trial of another run). From the
-/// checkpoint `resume` if given (the policy's state restored by the caller). Returns the
-/// summary and the step clock of each trial run.
-fn run_clocked(
-    scn: &Scenario,
-    out: &Path,
-    policy: &mut dyn Policy,
-    mut control: RunControl,
-    borrowed_steps: Option<&[usize]>,
-    resume: Option<&Checkpoint>,
-) -> Result<(RunSummary, Vec<usize>), ExperimentError> {
-    let scn = &scn.resolved();
-    scn.check_memory(1, crate::scenario::physical_memory())
-        .map_err(ExperimentError::TooLarge)?;
-    let (mut run, mut steps) = match resume {
-        Some(cp) => (RunState::resume(scn, out, cp)?, cp.steps.clone()),
-        None => (RunState::start(scn, out)?, Vec::with_capacity(scn.trials)),
-    };
-    for obs in control.observers.iter_mut() {
-        obs.on_start(scn, run.rig.as_ref(), &run.cams, policy.learner());
+    /// One more observer of the oracle pass.
+    pub fn observe_oracle(mut self, observer: &'o mut dyn TrialObserver) -> Self {
+        self.oracle_observers.push(observer);
+        self
     }
-    if let Some(net) = policy.learner()
-        && scn.snapshots.contains(&0)
-        && resume.is_none()
-    {
-        // Snapshot 0: the network as initialised, before the first trial.
-        run.writer.snapshot(0, net)?;
-    }
-    // The held-out evaluation (`[evaluation]`), of a learner only: at step 0 before the first
-    // trial, after each trial that completes a multiple of `every` learning steps, at the end.
-    let mut eval = match (policy.learner(), resume) {
-        (Some(_), None) => Evaluator::create(out, scn)?,
-        (Some(_), Some(cp)) => Evaluator::resume(out, scn, cp.eval_last)?,
-        (None, _) => None,
-    };
-    if let Some(cp) = resume.filter(|cp| cp.trial > 0) {
-        // An evaluation due after the checkpoint's trial that the interruption cut short, in
-        // the conditions of that trial.
-        let now = Now {
-            trial: cp.trial,
-            step: cp.steps[cp.trial - 1],
-        };
-        let offset = run.disturb(now)?;
-        let after = run.averages.learning_steps;
-        run.evaluate(
-            &mut eval,
-            after,
-            cp.trial,
-            policy,
-            &offset,
-            control.stop,
-            false,
-        )?;
-    }
-    for t in steps.len() + 1..=scn.trials {
-        if control.stop.load(Ordering::Relaxed) {
-            run.writer.interrupted = true;
-            break;
-        }
-        let step = match borrowed_steps {
-            Some(s) => s.get(t - 1).or(s.last()).copied().unwrap_or(0),
-            None => run.averages.learning_steps,
-        };
-        let now = Now { trial: t, step };
-        steps.push(step);
-        run.segment_events(now, &mut control.observers)?;
-        let offset = run.disturb(now)?;
-        if t == 1 {
-            run.evaluate(&mut eval, step, 0, policy, &offset, control.stop, false)?;
-        }
-        let mut rec = run.trial(t, &offset, policy);
-        rec.learning_step = step;
-        run.record(t, &rec, policy, &mut control.observers)?;
-        let after = run.averages.learning_steps;
-        run.evaluate(&mut eval, after, t, policy, &offset, control.stop, false)?;
-        let every = scn.checkpoint_every;
-        if every > 0 && t.is_multiple_of(every) && t < scn.trials {
-            run.save_checkpoint(t, false, policy, &steps, eval.as_ref())?;
-        }
-    }
-    if !run.writer.interrupted {
-        let (after, done) = (run.averages.learning_steps, run.writer.trials_done());
-        let offset = run.applied.as_ref().map(|d| d.encoder_offset);
-        run.evaluate(
-            &mut eval,
-            after,
-            done,
-            policy,
-            &offset.unwrap_or_default(),
-            control.stop,
-            true,
-        )?;
-    }
-    Ok((
-        run.finish(policy, &mut control.observers, &steps, eval.as_ref())?,
-        steps,
-    ))
-}
 
-/// The state of a run between its trials.
-struct RunState<'a> {
-    scn: &'a Scenario,
-    /// The wall clock since the start of the run.
-    wall: Instant,
-    writer: ResultsWriter,
-    rig: Box<dyn Rig>,
-    cams: StereoCameras,
-    nominal_sigma: f64,
-    /// The disturbances in the cameras now.
-    applied: Option<Disturbances>,
-    sampler: TargetSampler,
-    cam_rng: ChaCha8Rng,
-    rest: Joints,
-    averages: Averages,
-    /// Which of the scenario's events have fired (segment changes happen once).
-    fired: Vec<bool>,
-    /// The segment changes made so far (for the evaluation's own rig).
-    segments: Vec<(Segment, f64)>,
-}
+    /// Stop after the current trial when `stop` is set (e.g. by Ctrl-C): the checkpoint is
+    /// written and the files stay valid; the summary says `interrupted`.
+    pub fn stop_when(mut self, stop: &'r AtomicBool) -> Self {
+        self.stop = stop;
+        self
+    }
 
-impl<'a> RunState<'a> {
-    /// The results folder started, the rig at rest, the cameras, the random streams.
-    fn start(scn: &'a Scenario, out: &Path) -> Result<Self, ExperimentError> {
-        let wall = Instant::now();
-        let writer = ResultsWriter::create(out, scn)?;
-        checkpoint::remove_stale(out)?;
-        let rig = build_rig(scn)?;
-        let cams = StereoCameras::new(scn.cameras.clone()).map_err(ExperimentError::Cameras)?;
-        Ok(RunState {
+    /// Go on from the checkpoints in the results folder (`checkpoint.json`, and
+    /// `oracle/checkpoint.json` for the oracle pass) instead of starting afresh. A part that
+    /// had finished is left as it is; if all had, nothing is written. The files written as
+    /// the run goes are cut back to each checkpoint's trial. A missing or damaged checkpoint,
+    /// or one of another scenario, is an error and nothing changes.
+    pub fn resume(mut self) -> Self {
+        self.resume = true;
+        self
+    }
+
+    /// Run it.
+    pub fn start(self) -> Result<RunResult, ExperimentError> {
+        let Run {
             scn,
-            wall,
-            writer,
-            rig,
-            cams,
-            nominal_sigma: scn.cameras.noise.sigma,
-            applied: None,
-            sampler: TargetSampler::new(scn.sampler, stream_seed(scn.seed, Stream::Targets)),
-            cam_rng: ChaCha8Rng::seed_from_u64(stream_seed(scn.seed, Stream::Cameras)),
-            rest: rest_pose(),
-            averages: Averages::new(scn.fine_moves),
-            fired: vec![false; scn.events.len()],
-            segments: Vec::new(),
+            out,
+            policy,
+            oracle,
+            observers,
+            oracle_observers,
+            stop,
+            resume,
+        } = self;
+        scn.check_memory(1, crate::scenario::physical_memory())
+            .map_err(ExperimentError::TooLarge)?;
+        let with_oracle = oracle.unwrap_or(scn.oracle);
+        let oracle_dir = out.join("oracle");
+        let (cp, oracle_cp) = if resume {
+            let cp = resume::checkpoint_of(&out, scn)?.ok_or_else(|| resume::missing(&out))?;
+            let oracle_cp = if with_oracle {
+                resume::checkpoint_of(&oracle_dir, scn)?
+            } else {
+                None
+            };
+            (Some(cp), oracle_cp)
+        } else {
+            (None, None)
+        };
+        let resumed_from = cp
+            .as_ref()
+            .map(|c| (c.trial, oracle_cp.as_ref().map(|o| o.trial)));
+        let oracle_done = !with_oracle || oracle_cp.as_ref().is_some_and(|c| c.finished);
+        if let Some(cp) = cp.as_ref().filter(|cp| cp.finished && oracle_done) {
+            return Ok(RunResult {
+                summary: resume::summary_of(&out)?,
+                oracle: with_oracle
+                    .then(|| resume::summary_of(&oracle_dir))
+                    .transpose()?,
+                resumed_from: Some((cp.trial, oracle_cp.map(|c| c.trial))),
+                already_finished: true,
+            });
+        }
+        // The policy's pass, or its summary if it had finished.
+        let mut own;
+        let policy: &mut dyn Policy = match policy {
+            Some(p) => p,
+            None => {
+                own = scenario_learner(scn, cp.as_ref())?;
+                &mut own
+            }
+        };
+        if let Some(cp) = &cp {
+            restore(policy, cp, &out)?;
+        }
+        let (summary, steps) = match &cp {
+            Some(cp) if cp.finished => (resume::summary_of(&out)?, cp.steps.clone()),
+            _ => Pass {
+                scn,
+                out: &out,
+                policy,
+                stop,
+                observers,
+                borrowed_steps: None,
+                resume: cp.as_ref(),
+                evaluate: true,
+            }
+            .run()?,
+        };
+        let oracle = if !with_oracle {
+            None
+        } else if oracle_done {
+            Some(resume::summary_of(&oracle_dir)?)
+        } else {
+            let mut policy = Oracle::new();
+            Some(
+                Pass {
+                    scn,
+                    out: &oracle_dir,
+                    policy: &mut policy,
+                    stop,
+                    observers: oracle_observers,
+                    borrowed_steps: Some(&steps),
+                    resume: oracle_cp.as_ref(),
+                    evaluate: false,
+                }
+                .run()?
+                .0,
+            )
+        };
+        Ok(RunResult {
+            summary,
+            oracle,
+            resumed_from,
+            already_finished: false,
         })
     }
+}
 
-    /// The geometry events due before the trial at `now` (segment changes), each once: on the
-    /// step clock a step count lasts over failed trials.
-    fn segment_events(
-        &mut self,
-        now: Now,
-        observers: &mut [&mut dyn TrialObserver],
-    ) -> Result<(), ExperimentError> {
-        let scn = self.scn;
-        let t = now.trial;
-        for (i, ev) in scn.events.iter().enumerate() {
-            if let Event::Segment {
-                segment, delta_mm, ..
-            } = ev
-                && !self.fired[i]
-                && ev.when().is_ok_and(|w| w.reached(now))
-            {
-                self.fired[i] = true;
-                self.rig.change_segment(*segment, delta_mm * 1e-3)?;
-                self.segments.push((*segment, delta_mm * 1e-3));
-                self.writer
-                    .event(t, &format!("segment {segment:?} {delta_mm:+} mm"), true);
-                for obs in observers.iter_mut() {
-                    obs.on_event(t, &format!("segment {segment:?} {delta_mm:+} mm"));
-                }
-            }
-        }
-        Ok(())
-    }
+/// The scenario's `[learner]` as the run's policy: built from the learner stream of the seed,
+/// or from `[learner] from`; on resume, from the checkpoint's state (put back by [`restore`]).
+fn scenario_learner(
+    scn: &ResolvedScenario,
+    cp: Option<&Checkpoint>,
+) -> Result<LearnerPolicy, ExperimentError> {
+    let net = match (cp, &scn.learner.from) {
+        (None, Some(path)) => super::start_from::start_from(path, &scn.learner)?,
+        _ => learn::build(&scn.learner.config, stream_seed(scn.seed, Stream::Learner))?,
+    };
+    Ok(LearnerPolicy::new(net))
+}
 
-    /// Put the disturbances at `now` into the cameras; the trial's encoder offset.
-    fn disturb(&mut self, now: Now) -> Result<Vector3<f64>, ExperimentError> {
-        let t = now.trial;
-        let dist = Disturbances::at(&self.scn.events, now);
-        // The cameras change only when the disturbances do (most trials have none).
-        if self.applied.as_ref() != Some(&dist) {
-            dist.apply(&mut self.cams, self.nominal_sigma)
-                .map_err(|source| ExperimentError::Disturbance { trial: t, source })?;
+/// Put the policy's state saved in the checkpoint `cp` (of the folder `out`) back.
+fn restore(policy: &mut dyn Policy, cp: &Checkpoint, out: &Path) -> Result<(), ExperimentError> {
+    let bad = |problem: String| ExperimentError::Checkpoint {
+        path: Checkpoint::path(out),
+        problem,
+    };
+    let state = match (&cp.learner, &cp.policy) {
+        (Some(l), _) => {
+            Some(serde_json::to_value(l).map_err(|e| bad(format!("its learner state: {e}")))?)
         }
-        let offset = dist.encoder_offset;
-        self.applied = Some(dist);
-        Ok(offset)
-    }
-
-    /// Measure the network after `step` learning steps (`trial` trials done) on the held-out
-    /// targets if it is due (`last`: at the end, due if not measured yet), under the segment
-    /// changes and the disturbances in force.
-    #[allow(clippy::too_many_arguments)]
-    fn evaluate(
-        &self,
-        eval: &mut Option<Evaluator>,
-        step: usize,
-        trial: usize,
-        policy: &dyn Policy,
-        offset: &Vector3<f64>,
-        stop: &AtomicBool,
-        last: bool,
-    ) -> Result<(), ExperimentError> {
-        let (Some(ev), Some(net)) = (eval.as_mut(), policy.learner()) else {
-            return Ok(());
-        };
-        if ev.due(step) || (last && !ev.done(step)) {
-            let cond = EvalConditions {
-                segments: &self.segments,
-                cams: &self.cams,
-                offset,
-            };
-            ev.measure(self.scn, step, trial, net, &cond, stop)?;
+        (None, Some(v)) => Some(v.clone()),
+        (None, None) => None,
+    };
+    match state {
+        Some(v) => policy
+            .restore_state(&v)
+            .map_err(|e| bad(format!("its state of the policy `{}`: {e}", policy.name()))),
+        None if policy.learner().is_some() => {
+            Err(bad("holds no learner state (is it the oracle's?)".into()))
         }
-        Ok(())
-    }
-
-    /// Trial `t`, failed or not.
-    fn trial(&mut self, t: usize, offset: &Vector3<f64>, policy: &mut dyn Policy) -> TrialRecord {
-        let mut rec = TrialRecord::new(t, self.scn.fine_moves);
-        let result = TrialContext {
-            rig: self.rig.as_mut(),
-            cams: &self.cams,
-            sampler: &mut self.sampler,
-            cam_rng: &mut self.cam_rng,
-            policy: &mut *policy,
-            scn: self.scn,
-            rest: &self.rest,
-            offset,
-            fixed_target: None,
-        }
-        .run(&mut rec);
-        if let Err(failed) = result {
-            policy.abandon();
-            rec.status = failed.0;
-        }
-        rec
-    }
-
-    /// The trial into the averages, `trials.csv`, the snapshots and the observers; the summary
-    /// every 100 trials.
-    fn record(
-        &mut self,
-        t: usize,
-        rec: &TrialRecord,
-        policy: &dyn Policy,
-        observers: &mut [&mut dyn TrialObserver],
-    ) -> Result<(), ExperimentError> {
-        self.averages.push(rec);
-        self.writer.trial(rec, &self.averages)?;
-        if let Some(net) = policy.learner()
-            && self.scn.snapshots.contains(&t)
-        {
-            self.writer.snapshot(t, net)?;
-        }
-        for obs in observers.iter_mut() {
-            obs.on_trial(
-                rec,
-                &self.averages,
-                self.rig.as_ref(),
-                &self.cams,
-                policy.learner(),
-            );
-        }
-        if t.is_multiple_of(100) {
-            self.writer.summary(
-                &self.averages,
-                self.rig.elapsed(),
-                self.wall.elapsed().as_secs_f64(),
-            )?;
-        }
-        Ok(())
-    }
-
-    /// The checkpoint after trial `t` into the run's folder.
-    fn save_checkpoint(
-        &self,
-        t: usize,
-        finished: bool,
-        policy: &dyn Policy,
-        steps: &[usize],
-        eval: Option<&Evaluator>,
-    ) -> Result<(), ExperimentError> {
-        let learner = policy.learner().map(|net| net.save_state());
-        self.checkpoint(t, finished, learner, steps, eval)
-            .write(self.writer.dir())
-    }
-
-    /// After the last trial (or the interruption): the learner's state, the observers told, the
-    /// final summary, the checkpoint (`steps`: the step clock of the trials done).
-    fn finish(
-        mut self,
-        policy: &dyn Policy,
-        observers: &mut [&mut dyn TrialObserver],
-        steps: &[usize],
-        eval: Option<&Evaluator>,
-    ) -> Result<RunSummary, ExperimentError> {
-        if let Some(net) = policy.learner() {
-            self.writer.learner_state(net)?;
-        }
-        for obs in observers.iter_mut() {
-            obs.on_finish(&self.averages);
-        }
-        self.writer.finish_provenance()?;
-        let summary = self.writer.summary(
-            &self.averages,
-            self.rig.elapsed(),
-            self.wall.elapsed().as_secs_f64(),
-        )?;
-        let done = steps.len();
-        self.save_checkpoint(done, done == self.scn.trials, policy, steps, eval)?;
-        Ok(summary)
+        None => Ok(()),
     }
 }

@@ -1,7 +1,15 @@
 //! The combined table of a scenario's runs (`sweep.csv`).
 
 use super::output::RunSummary;
-use super::run::RunOutcome;
+use super::run::RunResult;
+
+/// A run of a scenario named by its label (a sweep point's sub-folder; empty for a single
+/// run) and how it ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    pub label: String,
+    pub result: RunResult,
+}
 
 /// One row of [`sweep_table`]: a run (a point of a sweep) and the values of its swept keys.
 #[derive(Debug, Clone, Copy)]
@@ -18,15 +26,15 @@ pub struct SweepRow<'a> {
 }
 
 /// The combined table of a scenario's runs (what `visuomotor run` prints), without swept keys.
-pub fn results_table(outcomes: &[RunOutcome], fine_moves: usize) -> String {
+pub fn results_table(outcomes: &[Outcome], fine_moves: usize) -> String {
     let rows: Vec<SweepRow> = outcomes
         .iter()
-        .map(|(label, s, o)| SweepRow {
-            label,
+        .map(|o| SweepRow {
+            label: &o.label,
             values: &[],
             fine_moves,
-            summary: s,
-            oracle: o.as_ref(),
+            summary: &o.result.summary,
+            oracle: o.result.oracle.as_ref(),
         })
         .collect();
     sweep_table(&[], &rows)
@@ -94,34 +102,31 @@ pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
 /// The rows of a sweep's outcomes in the plan's order (a point without an outcome has none).
 fn plan_rows<'a>(
     plan: &'a crate::scenario::SweepPlan,
-    outcomes: &'a [RunOutcome],
+    outcomes: &'a [Outcome],
 ) -> Vec<SweepRow<'a>> {
     plan.points
         .iter()
         .filter_map(|p| {
-            let (_, s, o) = outcomes.iter().find(|(label, _, _)| *label == p.label)?;
+            let o = outcomes.iter().find(|o| o.label == p.label)?;
             Some(SweepRow {
                 label: &p.label,
                 values: &p.values,
                 fine_moves: p.fine_moves,
-                summary: s,
-                oracle: o.as_ref(),
+                summary: &o.result.summary,
+                oracle: o.result.oracle.as_ref(),
             })
         })
         .collect()
 }
 
 /// `sweep-stats.csv` of a sweep's outcomes ([`sweep_stats_table`]), in the plan's order.
-pub fn plan_stats_table(
-    plan: &crate::scenario::SweepPlan,
-    outcomes: &[RunOutcome],
-) -> Option<String> {
+pub fn plan_stats_table(plan: &crate::scenario::SweepPlan, outcomes: &[Outcome]) -> Option<String> {
     sweep_stats_table(&plan.keys, &plan_rows(plan, outcomes))
 }
 
 /// `sweep.csv` of a sweep's outcomes (matched to the plan's points by label, in the plan's
 /// order; a point without an outcome has no row), with one column per swept key.
-pub fn plan_table(plan: &crate::scenario::SweepPlan, outcomes: &[RunOutcome]) -> String {
+pub fn plan_table(plan: &crate::scenario::SweepPlan, outcomes: &[Outcome]) -> String {
     sweep_table(&plan.keys, &plan_rows(plan, outcomes))
 }
 

@@ -2,11 +2,11 @@
 //! moves and the learning step, measured against the rig's truth (section III-D).
 
 use super::observe::observe;
-use super::output::{Executed, MovePose, Stage, TrialRecord};
-use super::policy::Policy;
+use super::output::{Executed, MovePose, Stage, TrialRecord, TrialStatus};
+use super::policy::{FirstLook, Next, Policy, Truth};
 use super::rest::go_to_rest;
 use crate::camera::StereoCameras;
-use crate::learn::{self, TrialData};
+use crate::learn::TrialData;
 use crate::rig::{Rig, RigError, move_to};
 use crate::robot::Joints;
 use crate::safety::{CheckedMotion, RejectionKind, TargetSampler};
@@ -14,40 +14,34 @@ use crate::scenario::{OnRejected, Scenario};
 use nalgebra::{Point3, Vector3, Vector4};
 use rand_chacha::ChaCha8Rng;
 
-/// A failed trial: the reason as written in the `status` column (the record holds the detail
-/// and what was measured before).
+/// A failed trial: its status (the record holds the detail and what was measured before).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{0}")]
-pub(super) struct Failed(pub String);
+pub(super) struct Failed(pub TrialStatus);
 
-/// A failure whose status is the error's own text (the rig gave no encoders or no lamp).
-fn failed(e: impl std::fmt::Display) -> Failed {
-    Failed(e.to_string())
-}
-
-/// Failure reasons, as written in the `status` column.
-fn rig_status(stage: &str, e: &RigError) -> String {
+/// The status of a failed move of `stage`, from the kind of the rig's error.
+fn rig_status(stage: Stage, e: &RigError) -> TrialStatus {
     match e {
-        RigError::Rejected(r) => match (&r.zone, &r.link) {
-            (Some(z), _) => format!("{stage}_rejected_{z}"),
-            _ => format!("{stage}_rejected_limits"),
+        RigError::Rejected(r) => TrialStatus::Rejected {
+            stage,
+            zone: r.zone.clone(),
         },
-        RigError::Timeout { .. } => format!("{stage}_timeout"),
-        RigError::Watchdog(_) => format!("{stage}_watchdog"),
-        _ => format!("{stage}_fault"),
+        RigError::Timeout { .. } => TrialStatus::Timeout(stage),
+        RigError::Watchdog(_) => TrialStatus::Watchdog(stage),
+        _ => TrialStatus::Fault(stage),
     }
 }
 
-/// A move of `stage` failed: the error's text as the detail, the status from its kind.
-fn rig_failure(stage: &str, e: &RigError, rec: &mut TrialRecord) -> Failed {
+/// The rig failed at `stage`: the error's text as the detail, the status from its kind.
+fn rig_failure(stage: Stage, e: &RigError, rec: &mut TrialRecord) -> Failed {
     rec.detail = e.to_string();
     Failed(rig_status(stage, e))
 }
 
 /// What a failure of a policy or of an observation leaves: its text as the detail, `status`.
-fn with_detail(status: &str, e: impl std::fmt::Display, rec: &mut TrialRecord) -> Failed {
+fn with_detail(status: TrialStatus, e: impl std::fmt::Display, rec: &mut TrialRecord) -> Failed {
     rec.detail = e.to_string();
-    Failed(status.to_string())
+    Failed(status)
 }
 
 /// Everything one trial works with, borrowed from the run.
@@ -72,18 +66,43 @@ impl TrialContext<'_> {
     /// One trial; `Err` for a failed one (the record holds what was measured before).
     pub(super) fn run(&mut self, rec: &mut TrialRecord) -> Result<(), Failed> {
         let (p_target, u_target) = self.set_target(rec)?;
-        // Retrieve mode: only u_target crosses over.
-        let (theta0, v0) = self.coarse_move(&u_target, p_target, rec)?;
-        let (theta1, v1) = self.fine_moves(theta0, v0, p_target, rec)?;
-        self.learning_step(
-            &TrialData {
-                theta0,
-                v0,
-                theta1,
-                v1,
-            },
-            rec,
-        )
+        // Retrieve mode: only u_target crosses over (and, for a policy that asks, where the
+        // lamp is seen before the first move).
+        let look = self.first_look(rec)?;
+        let (theta0, v0) = self.coarse_move(&u_target, look.as_ref(), p_target, rec)?;
+        match self.fine_moves(theta0, v0, p_target, rec)? {
+            Some((theta1, v1)) => self.learning_step(
+                &TrialData {
+                    theta0,
+                    v0,
+                    theta1,
+                    v1,
+                },
+                rec,
+            ),
+            // The policy ended the moves before fine move 1: nothing to learn from.
+            None => {
+                rec.status = TrialStatus::Ok;
+                Ok(())
+            }
+        }
+    }
+
+    /// Where the cameras see the lamp before the first move, for a policy that asks: the arm
+    /// where it is (the rest pose with `return_to_rest`), its joints in command units.
+    fn first_look(&mut self, rec: &mut TrialRecord) -> Result<Option<FirstLook>, Failed> {
+        if !self.policy.wants_first_look() {
+            return Ok(None);
+        }
+        let here = self
+            .rig
+            .encoders()
+            .map_err(|e| rig_failure(Stage::Rest, &e, rec))?;
+        let v = observe(self.rig, self.cams, self.cam_rng).ok();
+        Ok(Some(FirstLook {
+            joints: here + self.offset,
+            v,
+        }))
     }
 
     /// Set-target mode: the arm at a random target pose, the lamp's true position there and
@@ -93,8 +112,11 @@ impl TrialContext<'_> {
         let at_target = self
             .rig
             .execute(&motion)
-            .map_err(|e| rig_failure("target", &e, rec))?;
-        let p_target = self.rig.lamp_truth().map_err(failed)?;
+            .map_err(|e| rig_failure(Stage::Target, &e, rec))?;
+        let p_target = self
+            .rig
+            .lamp_truth()
+            .map_err(|e| rig_failure(Stage::Target, &e, rec))?;
         rec.target = Some(p_target);
         rec.moves.push(MovePose {
             stage: Stage::Target,
@@ -102,10 +124,10 @@ impl TrialContext<'_> {
             lamp: p_target,
         });
         let u_target = observe(self.rig, self.cams, self.cam_rng)
-            .map_err(|e| with_detail("target_not_seen", e, rec))?;
+            .map_err(|e| with_detail(TrialStatus::TargetNotSeen, e, rec))?;
         rec.u_target = Some(u_target);
         if self.scn.return_to_rest {
-            go_to_rest(self.rig, self.rest).map_err(|e| rig_failure("rest", &e, rec))?;
+            go_to_rest(self.rig, self.rest).map_err(|e| rig_failure(Stage::Rest, &e, rec))?;
         }
         Ok((p_target, u_target))
     }
@@ -119,9 +141,12 @@ impl TrialContext<'_> {
         if let Some(q) = self.fixed_target {
             return self.fixed_target_motion(&q, rec);
         }
-        let mut target_q = self.draw_target()?;
+        let mut target_q = self.draw_target(rec)?;
         let limits = self.rig.motion_limits();
-        let here = self.rig.encoders().map_err(failed)?;
+        let here = self
+            .rig
+            .encoders()
+            .map_err(|e| rig_failure(Stage::Target, &e, rec))?;
         // The accepted check is the motion that is executed: each path is checked once.
         if let Ok(m) = self
             .rig
@@ -130,8 +155,11 @@ impl TrialContext<'_> {
         {
             return Ok(m);
         }
-        go_to_rest(self.rig, self.rest).map_err(|e| rig_failure("rest", &e, rec))?;
-        let here = self.rig.encoders().map_err(failed)?;
+        go_to_rest(self.rig, self.rest).map_err(|e| rig_failure(Stage::Rest, &e, rec))?;
+        let here = self
+            .rig
+            .encoders()
+            .map_err(|e| rig_failure(Stage::Target, &e, rec))?;
         let mut redraws = 0;
         loop {
             if let Ok(m) = self
@@ -143,9 +171,10 @@ impl TrialContext<'_> {
             }
             redraws += 1;
             if redraws > 1000 {
-                return Err(Failed("sampler_failed".into()));
+                rec.detail = "no target with a safe path from the rest pose in 1000 draws".into();
+                return Err(Failed(TrialStatus::SamplerFailed));
             }
-            target_q = self.draw_target()?;
+            target_q = self.draw_target(rec)?;
         }
     }
 
@@ -157,7 +186,10 @@ impl TrialContext<'_> {
         rec: &mut TrialRecord,
     ) -> Result<CheckedMotion, Failed> {
         let limits = self.rig.motion_limits();
-        let here = self.rig.encoders().map_err(failed)?;
+        let here = self
+            .rig
+            .encoders()
+            .map_err(|e| rig_failure(Stage::Target, &e, rec))?;
         if let Ok(m) = self
             .rig
             .safety()
@@ -165,26 +197,29 @@ impl TrialContext<'_> {
         {
             return Ok(m);
         }
-        go_to_rest(self.rig, self.rest).map_err(|e| rig_failure("rest", &e, rec))?;
-        let here = self.rig.encoders().map_err(failed)?;
+        go_to_rest(self.rig, self.rest).map_err(|e| rig_failure(Stage::Rest, &e, rec))?;
+        let here = self
+            .rig
+            .encoders()
+            .map_err(|e| rig_failure(Stage::Target, &e, rec))?;
         self.rig
             .safety()
             .check(self.rig.model(), &here, target_q, &limits)
-            .map_err(|r| rig_failure("target", &RigError::Rejected(r), rec))
+            .map_err(|r| rig_failure(Stage::Target, &RigError::Rejected(r), rec))
     }
 
     /// One draw of the target sampler.
-    fn draw_target(&mut self) -> Result<Joints, Failed> {
+    fn draw_target(&mut self, rec: &mut TrialRecord) -> Result<Joints, Failed> {
         self.sampler
             .sample(self.rig.model(), self.rig.safety())
-            .map_err(|e| Failed(format!("sampler_failed: {e}")))
+            .map_err(|e| with_detail(TrialStatus::SamplerFailed, e, rec))
     }
 
     /// Command `q` (encoder units): it puts the arm at `q - offset` (encoder drift).
     fn command(
         &mut self,
         q: &Joints,
-        stage: &str,
+        stage: Stage,
         rec: &mut TrialRecord,
     ) -> Result<Joints, Failed> {
         move_to(self.rig, &(q - self.offset))
@@ -200,7 +235,7 @@ impl TrialContext<'_> {
     fn command_for_learning(
         &mut self,
         q: &Joints,
-        stage: &str,
+        stage: Stage,
         rec: &mut TrialRecord,
     ) -> Result<(Joints, Joints), Failed> {
         if self.scn.learner.on_rejected == OnRejected::Skip {
@@ -262,15 +297,20 @@ impl TrialContext<'_> {
     fn coarse_move(
         &mut self,
         u_target: &Vector4<f64>,
+        look: Option<&FirstLook>,
         p_target: Point3<f64>,
         rec: &mut TrialRecord,
     ) -> Result<(Joints, Vector4<f64>), Failed> {
-        let theta0 = self
-            .policy
-            .coarse(u_target, self.rig, self.cams)
-            .map_err(|e| with_detail("coarse_output_invalid", e, rec))?;
-        let (joints, theta0) = self.command_for_learning(&theta0, "coarse", rec)?;
-        let lamp = self.rig.lamp_truth().map_err(failed)?;
+        let theta0 = {
+            let truth = Truth::new(&*self.rig, self.cams);
+            self.policy.coarse(u_target, look, &truth)
+        }
+        .map_err(|e| with_detail(TrialStatus::CoarseOutputInvalid, e, rec))?;
+        let (joints, theta0) = self.command_for_learning(&theta0, Stage::Coarse, rec)?;
+        let lamp = self
+            .rig
+            .lamp_truth()
+            .map_err(|e| rig_failure(Stage::Coarse, &e, rec))?;
         rec.moves.push(MovePose {
             stage: Stage::Coarse,
             joints,
@@ -278,51 +318,64 @@ impl TrialContext<'_> {
         });
         rec.coarse_mm = Some((lamp - p_target).norm() * 1e3);
         let v0 = observe(self.rig, self.cams, self.cam_rng)
-            .map_err(|e| with_detail("coarse_not_seen", e, rec))?;
+            .map_err(|e| with_detail(TrialStatus::CoarseNotSeen, e, rec))?;
         Ok((theta0, v0))
     }
 
     /// The fine moves (18) and their errors; the first one's command and observation `(θ1, v1)`
-    /// for the learning step. Later fine moves are for measurement only: when one fails, the
-    /// trial still learns (the reason goes into the note).
+    /// for the learning step (`None` if the policy ended the moves before it). Later fine moves
+    /// are for measurement only: when one fails, the trial still learns (the reason goes into
+    /// the note).
     fn fine_moves(
         &mut self,
         theta0: Joints,
         v0: Vector4<f64>,
         p_target: Point3<f64>,
         rec: &mut TrialRecord,
-    ) -> Result<(Joints, Vector4<f64>), Failed> {
+    ) -> Result<Option<(Joints, Vector4<f64>)>, Failed> {
         let mut theta_prev = theta0;
         let mut v_prev = v0;
         let mut first: Option<(Joints, Vector4<f64>)> = None;
         for n in 1..=self.scn.fine_moves {
-            let mut theta_n = self
-                .policy
-                .fine(&theta_prev, &v_prev, self.rig, self.cams)
-                .map_err(|e| with_detail("fine_output_invalid", e, rec))?;
-            let stage = format!("fine{n}");
+            let next = {
+                let truth = Truth::new(&*self.rig, self.cams);
+                self.policy.fine(n, &theta_prev, &v_prev, &truth)
+            }
+            .map_err(|e| with_detail(TrialStatus::FineOutputInvalid, e, rec))?;
+            let mut theta_n = match next {
+                Next::Move(q) => q,
+                Next::Stop(reason) => {
+                    rec.note = Some("stopped_early".into());
+                    rec.detail = reason;
+                    break;
+                }
+            };
+            let stage = Stage::Fine(n);
             let moved = if first.is_none() {
                 // Fine move 1 is learned from: with "nearest_safe", what was executed.
-                self.command_for_learning(&theta_n, &stage, rec)
+                self.command_for_learning(&theta_n, stage, rec)
                     .map(|(joints, executed)| {
                         theta_n = executed;
                         joints
                     })
             } else {
-                self.command(&theta_n, &stage, rec)
+                self.command(&theta_n, stage, rec)
             };
             let joints = match moved {
                 Ok(joints) => joints,
                 Err(s) if first.is_none() => return Err(s),
                 Err(s) => {
                     // Later fine moves are for measurement only; the trial still learns.
-                    rec.note = Some(s.0);
+                    rec.note = Some(s.0.to_string());
                     break;
                 }
             };
-            let lamp = self.rig.lamp_truth().map_err(failed)?;
+            let lamp = self
+                .rig
+                .lamp_truth()
+                .map_err(|e| rig_failure(stage, &e, rec))?;
             rec.moves.push(MovePose {
-                stage: Stage::Fine(n),
+                stage,
                 joints,
                 lamp,
             });
@@ -330,11 +383,11 @@ impl TrialContext<'_> {
             let v_n = match observe(self.rig, self.cams, self.cam_rng) {
                 Ok(v) => v,
                 Err(e) if first.is_some() => {
-                    rec.note = Some(format!("fine{n}_not_seen"));
+                    rec.note = Some(format!("{stage}_not_seen"));
                     rec.detail = e.to_string();
                     break;
                 }
-                Err(e) => return Err(with_detail("fine1_not_seen", e, rec)),
+                Err(e) => return Err(with_detail(TrialStatus::Fine1NotSeen, e, rec)),
             };
             if first.is_none() {
                 first = Some((theta_n, v_n));
@@ -342,7 +395,7 @@ impl TrialContext<'_> {
             theta_prev = theta_n;
             v_prev = v_n;
         }
-        Ok(first.expect("at least one fine move"))
+        Ok(first)
     }
 
     /// The learning step (3)-(10) / (12)-(14) with the trial's data.
@@ -350,13 +403,13 @@ impl TrialContext<'_> {
         let outcome = self
             .policy
             .learn(trial)
-            .map_err(|e| with_detail("learn_failed", e, rec))?;
+            .map_err(|e| with_detail(TrialStatus::LearnFailed, e, rec))?;
         if let Some(o) = outcome {
             rec.learned = true;
-            rec.dv_px = Some(o.dv_norm);
-            rec.jacobian_skipped = matches!(o.jacobian, learn::JacobianUpdate::SkippedSmallDv);
+            rec.dv_px = o.dv_px;
+            rec.jacobian_skipped = o.jacobian_skipped;
         }
-        rec.status = "ok".into();
+        rec.status = TrialStatus::Ok;
         Ok(())
     }
 }

@@ -30,21 +30,21 @@ use nalgebra::{Vector3, Vector4};
 /// ## Running one through the experiment
 ///
 /// Box it and hand it to the split-brain loop of section III-C through
-/// `experiment::LearnerPolicy`, the policy that drives the arm from a learner (the same one
-/// `experiment::run` builds around [`crate::learn::build`]):
+/// `experiment::LearnerPolicy`, the policy that drives the arm from a learner (the one a run
+/// builds around [`crate::learn::build`] when it is given no policy):
 ///
 /// ```ignore
-/// use std::sync::atomic::AtomicBool;
-/// use visuomotor::experiment::{self, LearnerPolicy, RunControl};
+/// use visuomotor::experiment::{self, LearnerPolicy, Run};
 /// use visuomotor::scenario::Scenario;
 ///
-/// let scn = Scenario::load("scenarios/fig7-neural-gas.toml")?;
+/// let scn = Scenario::load("scenarios/fig7-neural-gas.toml")?.resolve();
 /// let seed = experiment::stream_seed(scn.seed, experiment::Stream::Learner);
-/// let mut policy = LearnerPolicy::new(Box::new(MyLearner::new(seed)));
-/// let stop = AtomicBool::new(false);
-/// let out = std::path::Path::new("out/mine");
-/// let summary = experiment::run_with(&scn, out, &mut policy, RunControl::new(&stop))?;
+/// let mut policy = LearnerPolicy::named(Box::new(MyLearner::new(seed)), "mine");
+/// let done = Run::new(&scn).out("out/mine").policy(&mut policy).start()?;
 /// ```
+///
+/// (A policy that is not a map from `u` to `θ` at all, a visual servo say, implements
+/// `experiment::Policy` itself and needs none of this trait's types.)
 ///
 /// The run writes the same files as for the built-in learners (`trials.csv`, `summary.json`,
 /// `learner_state.json`, the `network/` snapshots of [`Learner::reference_vectors`]).

@@ -5,7 +5,10 @@
 //! Every key is documented in `docs/scenarios.md`. Unknown keys and bad values are rejected
 //! with the file, line and column of the key (from the TOML reader's spans).
 //!
-//! - [`Scenario`] (`spec.rs`): the keys, their defaults, reading and checking a file.
+//! - [`Scenario`] (`spec.rs`): the keys, their defaults, reading and checking a file: the
+//!   scenario as written.
+//! - [`ResolvedScenario`] (`resolved.rs`): the scenario as it runs, every default filled in,
+//!   made once by [`Scenario::resolve`]; the only kind the experiment takes.
 //! - [`RigKind`] (`kind.rs`): which arm.
 //! - [`LearnerSection`] (`learner.rs`): `[learner]`, the learner's configuration and
 //!   [`OnRejected`], what a trial does with a refused command.
@@ -27,6 +30,7 @@ mod event;
 mod kind;
 mod learner;
 mod plan;
+mod resolved;
 mod span;
 mod spec;
 mod sweep;
@@ -38,6 +42,7 @@ pub use event::{Clock, Event, Now, When};
 pub use kind::RigKind;
 pub use learner::{LearnerSection, OnRejected};
 pub use plan::{PlanError, SweepPlan, SweepPoint, value_text};
+pub use resolved::ResolvedScenario;
 pub use span::{key_location, line_col};
 pub use spec::Scenario;
 pub use sweep::{Grid, Sweep};

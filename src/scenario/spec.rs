@@ -211,33 +211,6 @@ impl Scenario {
         }
         Ok(())
     }
-
-    /// The scenario as it is run: the defaults that derive from the scenario itself filled in.
-    /// The learner's initial boxes (section IV-A-1) that the file does not give: `w` in the
-    /// cameras' images (`[0, width]` × `[0, height]` for each), `θ` in the target sampler's
-    /// joint ranges (the paper: initialised "by a similar procedure", at random over the arm's
-    /// working range). Values the file gives stay. Idempotent; [`crate::experiment::run`] calls
-    /// it, so a scenario built in code gets the same defaults as one read from a file. (Not
-    /// done on reading, so that a sweep over the cameras or the sampler derives per point.)
-    pub fn resolved(&self) -> Scenario {
-        let mut s = self.clone();
-        let images = s
-            .cameras
-            .cameras
-            .each_ref()
-            .map(|c| (f64::from(c.width), f64::from(c.height)));
-        s.learner
-            .config
-            .init_mut()
-            .derive_missing(images, &s.sampler.joint_ranges);
-        s
-    }
-
-    /// The scenario as it is run, with every default filled in, as TOML.
-    pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(&self.resolved())
-            .unwrap_or_else(|e| format!("# could not serialise the scenario: {e}\n"))
-    }
 }
 
 #[cfg(test)]

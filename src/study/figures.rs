@@ -4,7 +4,7 @@
 //! report from the results (every claim over the seeds).
 
 use super::{StudyError, figure5};
-use crate::experiment::{self, RunControl};
+use crate::experiment::{self, Run};
 use crate::report::{self, Claims, FIGURE_SCENARIOS, Runs};
 use crate::scenario::{RigKind, Scenario};
 use std::path::{Path, PathBuf};
@@ -32,16 +32,20 @@ fn run_point(
     run: &Scenario,
     dir: &Path,
     stop: &AtomicBool,
-) -> Result<experiment::RunOutcome, StudyError> {
-    let control = RunControl::new(stop);
-    let (s, o) = experiment::run_with_oracle(run, dir, control, Vec::new()).map_err(|e| {
-        StudyError::Run {
+) -> Result<experiment::Outcome, StudyError> {
+    let result = Run::new(&run.resolve())
+        .out(dir)
+        .stop_when(stop)
+        .start()
+        .map_err(|e| StudyError::Run {
             scenario: scenario.to_string(),
             label: label.to_string(),
             source: e.into(),
-        }
-    })?;
-    Ok((label.to_string(), s, o))
+        })?;
+    Ok(experiment::Outcome {
+        label: label.to_string(),
+        result,
+    })
 }
 
 /// Run one figure scenario with `seed` (with its oracle, if it asks for one) into `dir`.

@@ -9,13 +9,13 @@ use crate::experiment::output::Averages;
 use crate::learn::Learner;
 use crate::rig::Rig;
 use crate::scenario::Clock;
-use crate::scenario::Scenario;
+use crate::scenario::ResolvedScenario;
 use rerun::TextLog;
 
 impl TrialObserver for Viz {
     fn on_start(
         &mut self,
-        scn: &Scenario,
+        scn: &ResolvedScenario,
         rig: &dyn Rig,
         cams: &StereoCameras,
         learner: Option<&dyn Learner>,

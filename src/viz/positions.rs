@@ -10,14 +10,6 @@ use nalgebra::{Point3, Vector2};
 use rerun::components::Radius;
 use rerun::{Color, LineStrips2D, LineStrips3D, Points2D, Points3D};
 
-fn stage_name(s: Stage) -> String {
-    match s {
-        Stage::Target => "target".into(),
-        Stage::Coarse => "coarse".into(),
-        Stage::Fine(n) => format!("fine{n}"),
-    }
-}
-
 impl Viz {
     /// Target and lamp positions of a trial, in 3-D and on both image planes.
     pub(super) fn log_positions(&mut self, rec: &TrialRecord, cams: &StereoCameras) {
@@ -26,7 +18,7 @@ impl Viz {
             .moves
             .iter()
             .filter(|m| m.stage != Stage::Target)
-            .map(|m| (stage_name(m.stage), m.lamp))
+            .map(|m| (m.stage.to_string(), m.lamp))
             .collect();
         // Orange after the coarse move, then lighter yellow with each fine move.
         let colors: Vec<Color> = (0..lamps.len())

@@ -11,9 +11,8 @@ use std::io::{BufRead, BufReader};
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdout, Command, Stdio};
-use std::sync::atomic::AtomicBool;
 use visuomotor::emulator::{EmulatorConfig, FaultConfig};
-use visuomotor::experiment::{self, RunControl, RunSummary};
+use visuomotor::experiment::{Run, RunResult, RunSummary};
 use visuomotor::hardware::{HardwareConfig, HardwareRig};
 use visuomotor::rig::RigError;
 use visuomotor::robot::{ArmModel, Joints, MotionLimits, rest_pose};
@@ -72,10 +71,20 @@ pub fn scenario_at(text: &str, path: impl AsRef<Path>) -> Scenario {
     Scenario::from_str_at(text, path.as_ref()).unwrap()
 }
 
-/// Runs a scenario into `out` with no observer and no interruption.
+/// Runs a scenario into `out` and, if it asks for one, its oracle pass into `out/oracle`, with
+/// no observer and no interruption.
+pub fn run_with_oracle(scn: &Scenario, out: &Path) -> RunResult {
+    Run::new(&scn.resolve()).out(out).start().unwrap()
+}
+
+/// Runs a scenario into `out` (its policy only) with no observer and no interruption.
 pub fn run(scn: &Scenario, out: &Path) -> RunSummary {
-    let stop = AtomicBool::new(false);
-    experiment::run(scn, out, RunControl::new(&stop)).unwrap()
+    Run::new(&scn.resolve())
+        .out(out)
+        .oracle(false)
+        .start()
+        .unwrap()
+        .summary
 }
 
 // ---- arms ------------------------------------------------------------------------------------

@@ -2,8 +2,7 @@
 //! `learning_step` column of trials.csv.
 
 use crate::common::{self, scenario};
-use std::sync::atomic::AtomicBool;
-use visuomotor::experiment::{self, Disturbances, RunControl};
+use visuomotor::experiment::Disturbances;
 use visuomotor::report::Trials;
 use visuomotor::scenario::{Clock, Now};
 
@@ -26,9 +25,8 @@ fn events_on_the_step_clock_happen_after_that_many_learning_steps() {
     assert_eq!(d(30, 25).noise_sigma, Some(3.0));
 
     let out = common::fresh_path("visuomotor-exp", "step-clock");
-    let stop = AtomicBool::new(false);
-    let (s, oracle) =
-        experiment::run_with_oracle(&scn, &out, RunControl::new(&stop), Vec::new()).unwrap();
+    let r = common::run_with_oracle(&scn, &out);
+    let (s, oracle) = (r.summary, r.oracle);
     let t = Trials::read(&out.join("trials.csv")).unwrap();
     let text = std::fs::read_to_string(out.join("trials.csv")).unwrap();
     // Counted from the end of the row: `detail`, before it, is free text that may hold commas.

@@ -3,8 +3,7 @@
 //! scenario, and what `on_rejected` does with a refused command.
 
 use crate::common::{self, scenario};
-use std::sync::atomic::AtomicBool;
-use visuomotor::experiment::{self, Executed, OnTrial, RunControl, TrialRecord};
+use visuomotor::experiment::{self, Executed, OnTrial, Run, Stage, TrialRecord, TrialStatus};
 use visuomotor::learn::{LearnerConfig, NeuralGasConfig};
 use visuomotor::robot::ArmModel;
 use visuomotor::scenario::{OnRejected, Scenario};
@@ -54,23 +53,28 @@ fn the_learner_needs_no_algorithm_and_its_boxes_derive_from_the_scenario() {
     let text = "[sampler]\njoint_ranges = [[-0.5, 0.5], [0.0, 1.0], [-3.5, -2.0]]\n\n\
                 [[cameras.cameras]]\nwidth = 640\nheight = 400\n\n\
                 [[cameras.cameras]]\nwidth = 320\nheight = 200\nposition = [2.9, -1.3, 1.4]\n";
-    let r = scenario(text).resolved();
+    let r = scenario(text).resolve();
     let init = r.learner.config.init();
     assert_eq!(init.output_min, Some([-0.5, 0.0, -3.5]));
     assert_eq!(init.output_max, Some([0.5, 1.0, -2.0]));
     assert_eq!(init.input_min, Some([0.0; 4]));
     assert_eq!(init.input_max, Some([640.0, 400.0, 320.0, 200.0]));
-    assert_eq!(r.resolved(), r, "idempotent");
+    assert_eq!(r.resolve(), r, "idempotent");
     // A given value stays.
-    let r = scenario("[learner]\ninit = { output_max = [1.0, 1.0, -1.0] }\n").resolved();
+    let r = scenario("[learner]\ninit = { output_max = [1.0, 1.0, -1.0] }\n").resolve();
     assert_eq!(r.learner.config.init().output_max, Some([1.0, 1.0, -1.0]));
     assert_eq!(
         r.learner.config.init().output_min,
         Some(r.sampler.joint_ranges.map(|[lo, _]| lo))
     );
     // The run's scenario.toml holds the derived values, and reads back to the same scenario.
-    let again = scenario(&scenario(text).to_toml());
-    assert_eq!(again.resolved(), scenario(text).resolved());
+    let again = scenario(&scenario(text).resolve().to_toml());
+    assert_eq!(again.resolve(), scenario(text).resolve());
+    assert_eq!(
+        *again.resolve().scenario(),
+        again,
+        "as run: nothing left to derive"
+    );
 }
 
 /// Theta started where joint 3 cannot go (+-90 deg; its range is -225..45, the working range
@@ -85,16 +89,27 @@ fn nearest_safe_executes_the_clamped_command_and_learns_from_it() {
     let collect = |on_rejected: &str, records: &mut Vec<TrialRecord>| {
         let scn = scenario(&format!("{BAD}on_rejected = \"{on_rejected}\"\n"));
         let out = common::fresh_path("visuomotor-exp", &format!("clamp-{on_rejected}"));
-        let stop = AtomicBool::new(false);
         let mut obs = OnTrial(|r: &TrialRecord, _: &_| records.push(r.clone()));
-        let s = experiment::run(&scn, &out, RunControl::new(&stop).observe(&mut obs)).unwrap();
+        let s = Run::new(&scn.resolve())
+            .out(&out)
+            .oracle(false)
+            .observe(&mut obs)
+            .start()
+            .unwrap()
+            .summary;
         let _ = std::fs::remove_dir_all(out);
         s
     };
     let skip = collect("skip", &mut records);
     let refused = records
         .iter()
-        .filter(|r| r.status == "coarse_rejected_limits")
+        .filter(|r| {
+            r.status
+                == TrialStatus::Rejected {
+                    stage: Stage::Coarse,
+                    zone: None,
+                }
+        })
         .count();
     assert!(refused >= 10, "skip: {:?}", skip.failed);
     assert!(records.iter().all(|r| r.executed == Executed::AsCommanded));

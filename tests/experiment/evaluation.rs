@@ -95,9 +95,8 @@ fn trials_csv_is_byte_identical_with_and_without_evaluation_on_the_fig7_scenario
     let a = common::fresh_path("visuomotor-exp", "eval-ident-a");
     let b = common::fresh_path("visuomotor-exp", "eval-ident-b");
     let run = |scn: &Scenario, out: &Path| {
-        let stop = AtomicBool::new(false);
-        let control = experiment::RunControl::new(&stop);
-        experiment::run_with_oracle(scn, out, control, Vec::new()).unwrap()
+        let r = common::run_with_oracle(scn, out);
+        (r.summary, r.oracle)
     };
     let (sa, oa) = run(&plain, &a);
     let (sb, ob) = run(&with, &b);
@@ -160,10 +159,11 @@ fn the_test_targets_are_the_same_for_every_run_of_a_study() {
         offset: &offset,
     };
     let targets = |scn: &Scenario| {
-        let scn = scn.resolved();
+        let scn = scn.resolve();
         let seed = experiment::stream_seed(scn.seed, experiment::Stream::Learner);
         let net = learn::build(&scn.learner.config, seed).unwrap();
-        experiment::evaluate(&scn, &eval, net.as_ref(), &cond, &stop)
+        let mut frozen = experiment::FrozenPolicy::new(net.as_ref());
+        experiment::evaluate(&scn, &eval, &mut frozen, &cond, &stop)
             .unwrap()
             .unwrap()
             .iter()

@@ -11,8 +11,7 @@
 
 use crate::common::{self, root, run};
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
-use visuomotor::experiment::{self, RunControl, RunSummary};
+use visuomotor::experiment::RunSummary;
 use visuomotor::report::Trials;
 use visuomotor::scenario::{OnRejected, Scenario};
 
@@ -34,9 +33,8 @@ fn run_generalisation(name: &str) -> (Trials, RunSummary, RunSummary, std::path:
         "{name}: the suite runs without init"
     );
     let out = common::fresh_path("visuomotor-gen", name);
-    let stop = AtomicBool::new(false);
-    let (learner, oracle) =
-        experiment::run_with_oracle(&scn, &out, RunControl::new(&stop), Vec::new()).unwrap();
+    let r = common::run_with_oracle(&scn, &out);
+    let (learner, oracle) = (r.summary, r.oracle);
     let oracle = oracle.expect("the oracle's run");
     let trials = Trials::read(&out.join("trials.csv")).unwrap();
     (trials, learner, oracle, out)

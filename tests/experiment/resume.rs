@@ -7,7 +7,7 @@ use std::process::{Command, Output, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use visuomotor::experiment::output::Averages;
-use visuomotor::experiment::{self, OnTrial, RunControl, RunSummary, TrialRecord};
+use visuomotor::experiment::{OnTrial, Run, RunSummary, TrialRecord};
 use visuomotor::scenario::Scenario;
 
 fn tmp(name: &str) -> PathBuf {
@@ -81,15 +81,33 @@ fn assert_same_results(whole: &Path, resumed: &Path) {
     }
 }
 
-fn resume(scn: &Scenario, dir: &Path, stop_at: Option<usize>) -> experiment::Resumed {
+/// Resume the run of `scn` in `dir`, stopped after trial `stop_at` of its policy's pass.
+fn resume(scn: &Scenario, dir: &Path, stop_at: Option<usize>) -> Resumed {
     let stop = AtomicBool::new(false);
     let mut obs = OnTrial(|r: &TrialRecord, _: &Averages| {
         if Some(r.trial) == stop_at {
             stop.store(true, Ordering::SeqCst);
         }
     });
-    let control = RunControl::new(&stop).observe(&mut obs);
-    experiment::resume_with_oracle(scn, dir, control, Vec::new()).unwrap()
+    let r = Run::new(&scn.resolve())
+        .out(dir)
+        .stop_when(&stop)
+        .observe(&mut obs)
+        .resume()
+        .start()
+        .unwrap();
+    Resumed {
+        from: r.resumed_from.unwrap(),
+        already_finished: r.already_finished,
+        summary: r.summary,
+    }
+}
+
+/// What a resumption did (of its `RunResult`).
+struct Resumed {
+    from: (usize, Option<usize>),
+    already_finished: bool,
+    summary: RunSummary,
 }
 
 #[test]
@@ -97,8 +115,7 @@ fn a_run_stopped_at_trials_and_resumed_ends_with_the_files_of_an_uninterrupted_r
     let dir = tmp("inproc");
     let scn = scenario_at(&kinematic(300, 50), dir.join("k.toml"));
     let whole = dir.join("whole");
-    let stop = AtomicBool::new(false);
-    experiment::run_with_oracle(&scn, &whole, RunControl::new(&stop), Vec::new()).unwrap();
+    common::run_with_oracle(&scn, &whole);
 
     // Stopped after trial 83; the checkpoint after trial 50 is kept aside meanwhile.
     let part = dir.join("part");
@@ -112,13 +129,13 @@ fn a_run_stopped_at_trials_and_resumed_ends_with_the_files_of_an_uninterrupted_r
             stop.store(true, Ordering::SeqCst);
         }
     });
-    let (s, o) = experiment::run_with_oracle(
-        &scn,
-        &part,
-        RunControl::new(&stop).observe(&mut obs),
-        Vec::new(),
-    )
-    .unwrap();
+    let r = Run::new(&scn.resolve())
+        .out(&part)
+        .stop_when(&stop)
+        .observe(&mut obs)
+        .start()
+        .unwrap();
+    let (s, o) = (r.summary, r.oracle);
     assert!(s.interrupted && s.trials_done == 83);
     assert_eq!(o.unwrap().trials_done, 0, "the oracle pass stops at once");
     // Resumed, and stopped again after trial 131 (just past the forearm change).
@@ -145,8 +162,7 @@ fn the_oracle_pass_resumes_from_its_own_checkpoint() {
     let dir = tmp("oracle");
     let scn = scenario_at(&kinematic(200, 40), dir.join("k.toml"));
     let whole = dir.join("whole");
-    let stop = AtomicBool::new(false);
-    experiment::run_with_oracle(&scn, &whole, RunControl::new(&stop), Vec::new()).unwrap();
+    common::run_with_oracle(&scn, &whole);
     let part = dir.join("part");
     let stop = AtomicBool::new(false);
     let mut oracle_obs = OnTrial(|r: &TrialRecord, _: &Averages| {
@@ -154,9 +170,13 @@ fn the_oracle_pass_resumes_from_its_own_checkpoint() {
             stop.store(true, Ordering::SeqCst);
         }
     });
-    let (s, o) =
-        experiment::run_with_oracle(&scn, &part, RunControl::new(&stop), vec![&mut oracle_obs])
-            .unwrap();
+    let r = Run::new(&scn.resolve())
+        .out(&part)
+        .stop_when(&stop)
+        .observe_oracle(&mut oracle_obs)
+        .start()
+        .unwrap();
+    let (s, o) = (r.summary, r.oracle);
     assert!(!s.interrupted && o.unwrap().trials_done == 77);
     let r = resume(&scn, &part, None);
     assert_eq!(r.from, (200, Some(77)));
@@ -341,7 +361,13 @@ fn a_bad_or_missing_checkpoint_or_an_unknown_schema_is_one_clear_error_and_exit_
             stop.store(true, Ordering::SeqCst);
         }
     });
-    experiment::run(&scn, &out, RunControl::new(&stop).observe(&mut obs)).unwrap();
+    Run::new(&scn.resolve())
+        .out(&out)
+        .oracle(false)
+        .stop_when(&stop)
+        .observe(&mut obs)
+        .start()
+        .unwrap();
     let cp_path = out.join("checkpoint.json");
     let good = std::fs::read_to_string(&cp_path).unwrap();
     let resume_err = |expect: &[&str]| {
@@ -452,8 +478,7 @@ fn a_rapier_run_stopped_and_resumed_is_bit_identical_to_an_uninterrupted_one() {
         .replace("at_trial = 130", "at_trial = 100");
     let scn = scenario_at(&text, dir.join("r.toml"));
     let whole = dir.join("whole");
-    let stop = AtomicBool::new(false);
-    experiment::run_with_oracle(&scn, &whole, RunControl::new(&stop), Vec::new()).unwrap();
+    common::run_with_oracle(&scn, &whole);
     let part = dir.join("part");
     let stop = AtomicBool::new(false);
     let mut obs = OnTrial(|r: &TrialRecord, _: &Averages| {
@@ -461,13 +486,12 @@ fn a_rapier_run_stopped_and_resumed_is_bit_identical_to_an_uninterrupted_one() {
             stop.store(true, Ordering::SeqCst);
         }
     });
-    experiment::run_with_oracle(
-        &scn,
-        &part,
-        RunControl::new(&stop).observe(&mut obs),
-        Vec::new(),
-    )
-    .unwrap();
+    Run::new(&scn.resolve())
+        .out(&part)
+        .stop_when(&stop)
+        .observe(&mut obs)
+        .start()
+        .unwrap();
     // Stopped past the segment change, then from the checkpoint of trial 120 (cut back).
     resume(&scn, &part, Some(133));
     let cp: serde_json::Value =
@@ -525,8 +549,7 @@ fn a_resumed_run_with_an_evaluation_ends_with_the_uninterrupted_eval_csv() {
     );
     let scn = scenario_at(&text, dir.join("e.toml"));
     let whole = dir.join("whole");
-    let stop = AtomicBool::new(false);
-    experiment::run_with_oracle(&scn, &whole, RunControl::new(&stop), Vec::new()).unwrap();
+    common::run_with_oracle(&scn, &whole);
     let part = dir.join("part");
     let kept = dir.join("checkpoint-100.json");
     let stop = AtomicBool::new(false);
@@ -539,13 +562,12 @@ fn a_resumed_run_with_an_evaluation_ends_with_the_uninterrupted_eval_csv() {
             stop.store(true, Ordering::SeqCst);
         }
     });
-    experiment::run_with_oracle(
-        &scn,
-        &part,
-        RunControl::new(&stop).observe(&mut obs),
-        Vec::new(),
-    )
-    .unwrap();
+    Run::new(&scn.resolve())
+        .out(&part)
+        .stop_when(&stop)
+        .observe(&mut obs)
+        .start()
+        .unwrap();
     let rows = |d: &Path| std::fs::read_to_string(d.join("eval.csv")).unwrap();
     assert!(rows(&part).lines().count() < rows(&whole).lines().count());
     resume(&scn, &part, Some(190));

@@ -534,13 +534,13 @@ fn the_table_of_outcomes_in_memory_is_the_collected_one() {
     local_sweep(&p, &local);
     let scn = Scenario::load(&p).unwrap();
     let (plan, runs) = scn.sweep_plan(&p).unwrap();
-    let outcomes: Vec<visuomotor::experiment::RunOutcome> = plan
+    let outcomes: Vec<visuomotor::experiment::Outcome> = plan
         .points
         .iter()
         .zip(&runs)
-        .map(|(pt, r)| {
-            let s = super::common::run(r, &dir.join("mem").join(&pt.label));
-            (pt.label.clone(), s, None)
+        .map(|(pt, r)| visuomotor::experiment::Outcome {
+            label: pt.label.clone(),
+            result: super::common::run_with_oracle(r, &dir.join("mem").join(&pt.label)),
         })
         .collect();
     assert_eq!(

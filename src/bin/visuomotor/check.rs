@@ -12,7 +12,7 @@ pub struct CheckArgs {
 pub fn run(args: CheckArgs) -> Result<()> {
     let scn = Scenario::load(&args.scenario)?;
     let runs = scn.expand(&args.scenario)?;
-    println!("{}", scn.to_toml());
+    println!("{}", scn.resolve().to_toml());
     eprintln!(
         "{}: ok ({} run{})",
         args.scenario.display(),

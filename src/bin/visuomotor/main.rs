@@ -14,6 +14,7 @@ mod emulate_controller;
 mod figures;
 mod interrupt;
 mod joints;
+mod launch;
 mod pose;
 mod progress;
 mod recording;

@@ -10,7 +10,7 @@ use visuomotor::experiment::output::Averages;
 use visuomotor::experiment::{TrialObserver, TrialRecord};
 use visuomotor::learn::Learner;
 use visuomotor::rig::Rig;
-use visuomotor::scenario::Scenario;
+use visuomotor::scenario::ResolvedScenario;
 
 /// Where the progress goes; cloned into every observer (the bars share one `MultiProgress`).
 #[derive(Clone)]
@@ -151,7 +151,13 @@ impl TrialProgress {
 }
 
 impl TrialObserver for TrialProgress {
-    fn on_start(&mut self, _: &Scenario, _: &dyn Rig, _: &StereoCameras, _: Option<&dyn Learner>) {
+    fn on_start(
+        &mut self,
+        _: &ResolvedScenario,
+        _: &dyn Rig,
+        _: &StereoCameras,
+        _: Option<&dyn Learner>,
+    ) {
         self.show();
     }
 

@@ -5,22 +5,23 @@
 
 use crate::collect::{self, PointStatus};
 use crate::interrupt::{self, STOP};
+use crate::launch::{RerunArgs, Shared, point_status, run_all, run_one};
 use crate::progress::Display;
-use crate::run::{RunArgs, Shared, point_status, rerun_of, run_all, run_one};
 use anyhow::{Context, Result, bail};
 use std::path::Path;
 use std::sync::atomic::Ordering;
-use visuomotor::experiment::{self, CHECKPOINT_FILE};
-use visuomotor::scenario::{Scenario, SweepPlan};
+use visuomotor::experiment::{self, CHECKPOINT_FILE, Outcome};
+use visuomotor::scenario::{ResolvedScenario, SweepPlan};
 
-pub fn run(dir: &Path, args: &RunArgs) -> Result<()> {
-    let display = Display::new(args.quiet);
+/// `--resume DIR` (with `--quiet` and the `--rerun` options of the command line).
+pub fn run(dir: &Path, quiet: bool, rerun: &RerunArgs) -> Result<()> {
+    let display = Display::new(quiet);
     interrupt::install(&display);
     if dir.join(CHECKPOINT_FILE).exists() {
-        return resume_folder(dir, args, display);
+        return resume_folder(dir, rerun, display);
     }
     if SweepPlan::path_in(dir).exists() {
-        return resume_sweep(dir, args, display);
+        return resume_sweep(dir, rerun, display);
     }
     bail!(
         "{}: nothing to resume: neither {CHECKPOINT_FILE} (a run's folder) nor sweep-plan.json \
@@ -30,7 +31,7 @@ pub fn run(dir: &Path, args: &RunArgs) -> Result<()> {
 }
 
 /// The run in `dir` (a single run, or a point of a sweep).
-fn resume_folder(dir: &Path, args: &RunArgs, display: Display) -> Result<()> {
+fn resume_folder(dir: &Path, rerun: &RerunArgs, display: Display) -> Result<()> {
     let scn = experiment::scenario_of(dir)?;
     // A point of a sweep: its point.json says which.
     let point: Option<PointStatus> = std::fs::read_to_string(dir.join("point.json"))
@@ -39,7 +40,7 @@ fn resume_folder(dir: &Path, args: &RunArgs, display: Display) -> Result<()> {
     let shared = Shared {
         single: true,
         out: dir,
-        rerun: rerun_of(args),
+        rerun: rerun.target(),
         display,
         resume: true,
     };
@@ -48,8 +49,9 @@ fn resume_folder(dir: &Path, args: &RunArgs, display: Display) -> Result<()> {
     if let Some(p) = &point {
         point_status(p.index, &p.label, &result).write(dir)?;
     }
-    let (label, summary, oracle) = result?;
-    let table = experiment::results_table(&[(label, summary.clone(), oracle)], scn.fine_moves);
+    let outcome: Outcome = result?;
+    let summary = outcome.result.summary.clone();
+    let table = experiment::results_table(&[outcome], scn.fine_moves);
     print!("{table}");
     if let (Some(_), Some(parent)) = (&point, dir.parent()) {
         eprintln!(
@@ -68,9 +70,9 @@ fn resume_folder(dir: &Path, args: &RunArgs, display: Display) -> Result<()> {
 
 /// Every point of the sweep in `dir` that has a checkpoint, then `sweep.csv`; the points
 /// without one are named (they never started: run them with `--point K`).
-fn resume_sweep(dir: &Path, args: &RunArgs, display: Display) -> Result<()> {
+fn resume_sweep(dir: &Path, rerun: &RerunArgs, display: Display) -> Result<()> {
     let plan = SweepPlan::read(dir)?;
-    let mut runs: Vec<(String, Scenario)> = Vec::new();
+    let mut runs: Vec<(String, ResolvedScenario)> = Vec::new();
     let mut points = Vec::new();
     let mut missing = Vec::new();
     for p in &plan.points {
@@ -94,7 +96,7 @@ fn resume_sweep(dir: &Path, args: &RunArgs, display: Display) -> Result<()> {
     let shared = Shared {
         single: false,
         out: dir,
-        rerun: rerun_of(args),
+        rerun: rerun.target(),
         display: display.for_sweep(),
         resume: true,
     };

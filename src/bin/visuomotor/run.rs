@@ -1,19 +1,18 @@
-//! `visuomotor run`: run a scenario (one run, or the points of a sweep in parallel), each with
-//! its progress display, its Rerun recording if asked for, and its oracle pass if the scenario
-//! asks for one; then print (and for a sweep write) the table of results. `--point K` runs one
-//! point of a sweep (what a Slurm array task does), `--slurm` submits the sweep to Slurm
-//! (`slurm.rs`); `collect.rs` builds a sweep's `sweep.csv` from its points' folders.
+//! `visuomotor run`: run a scenario (one run, or the points of a sweep in parallel, launched
+//! by `launch.rs`), then print (and for a sweep write) the table of results. `--point K` runs
+//! one point of a sweep (what a Slurm array task does), `--slurm` submits the sweep to Slurm
+//! (`slurm.rs`), `--resume` goes on from a run folder's checkpoints (`resume.rs`);
+//! `collect.rs` builds a sweep's `sweep.csv` from its points' folders.
 
 use crate::collect::{self, PointStatus};
 use crate::interrupt::{self, STOP};
-use crate::progress::{Display, TrialProgress};
+use crate::launch::{RerunArgs, Shared, point_status, run_all, run_one};
+use crate::progress::Display;
 use anyhow::{Context, Result, bail};
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
-use visuomotor::experiment::{self, RunControl, RunOutcome};
-use visuomotor::scenario::{self, Scenario, ScenarioError, SweepPlan};
-use visuomotor::viz::{RerunTarget, VizConfig};
+use visuomotor::experiment::{self, Outcome};
+use visuomotor::scenario::{self, ResolvedScenario, Scenario, ScenarioError, SweepPlan};
 
 #[derive(clap::Args)]
 pub struct RunArgs {
@@ -53,34 +52,13 @@ pub struct RunArgs {
     point: Option<usize>,
     #[command(flatten)]
     slurm: crate::slurm::SlurmArgs,
-    /// Log the run to Rerun (docs/rerun.md): `spawn` (start a viewer), `connect[=ADDR]` (a
-    /// viewer already running, default 127.0.0.1:9876) or `save[=PATH]` (an .rrd file,
-    /// default OUT/rerun.rrd).
-    #[arg(long, value_name = "MODE")]
-    rerun: Option<RerunTarget>,
-    /// With --rerun: log both camera images every N trials (0: never).
-    #[arg(long, value_name = "N", default_value_t = VizConfig::default().image_every)]
-    rerun_images: usize,
-    /// With --rerun: log the whole network every K trials (and at the snapshot trials).
-    #[arg(long, value_name = "K", default_value_t = VizConfig::default().network_every)]
-    rerun_network: usize,
-}
-
-/// What every run of the scenario shares.
-pub(crate) struct Shared<'a> {
-    /// The scenario is one run (no sweep): it goes straight into `out`.
-    pub single: bool,
-    pub out: &'a Path,
-    pub rerun: Option<(RerunTarget, VizConfig)>,
-    pub display: Display,
-    /// A run whose folder holds a checkpoint of its scenario goes on from it (`--resume`,
-    /// `--point K`); otherwise every run starts afresh.
-    pub resume: bool,
+    #[command(flatten)]
+    rerun: RerunArgs,
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
     if let Some(dir) = &args.resume {
-        return crate::resume::run(dir, &args);
+        return crate::resume::run(dir, args.quiet, &args.rerun);
     }
     let path = args
         .scenario
@@ -100,11 +78,11 @@ pub fn run(args: RunArgs) -> Result<()> {
     let display = Display::new(args.quiet);
     interrupt::install(&display);
     let (plan, scenarios) = scn.sweep_plan(path)?;
-    let runs: Vec<(String, Scenario)> = plan
+    let runs: Vec<(String, ResolvedScenario)> = plan
         .points
         .iter()
         .map(|p| p.label.clone())
-        .zip(scenarios)
+        .zip(scenarios.iter().map(Scenario::resolve))
         .collect();
     if let Some(k) = args.point {
         return run_point(k, &plan, &runs, &args, &out, display);
@@ -125,7 +103,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let shared = Shared {
         single,
         out: &out,
-        rerun: rerun_of(&args),
+        rerun: args.rerun.target(),
         display: if single { display } else { display.for_sweep() },
         resume: false,
     };
@@ -135,7 +113,7 @@ pub fn run(args: RunArgs) -> Result<()> {
 
 /// `--slurm`: the job scripts for the sweep's points, submitted unless `--dry-run`.
 fn submit_slurm(args: &RunArgs, scn: &Scenario, out: &Path) -> Result<()> {
-    if args.rerun.is_some() {
+    if args.rerun.rerun.is_some() {
         bail!("--rerun is not passed on to the Slurm tasks: run a point with --point K --rerun");
     }
     // Each point is checked here (an unknown key, a bad value); whether it fits in memory is
@@ -169,7 +147,7 @@ fn submit_slurm(args: &RunArgs, scn: &Scenario, out: &Path) -> Result<()> {
 fn run_point(
     k: usize,
     plan: &SweepPlan,
-    runs: &[(String, Scenario)],
+    runs: &[(String, ResolvedScenario)],
     args: &RunArgs,
     out: &Path,
     display: Display,
@@ -219,14 +197,15 @@ fn run_point(
     let shared = Shared {
         single: false,
         out,
-        rerun: rerun_of(args),
+        rerun: args.rerun.target(),
         display,
         resume: true,
     };
     let mut progress = shared.display.bar(label, label.len(), run.trials);
     let result = run_one(label, run, &shared, &mut progress);
     point_status(k, label, &result).write(&dir)?;
-    let (_, summary, oracle) = result?;
+    let done = result?.result;
+    let (summary, oracle) = (done.summary, done.oracle);
     let row = visuomotor::experiment::SweepRow {
         label,
         values: &point.values,
@@ -242,37 +221,6 @@ fn run_point(
         );
     }
     Ok(())
-}
-
-/// How a point's run ended, for its `point.json`.
-pub(crate) fn point_status(index: usize, label: &str, r: &Result<RunOutcome>) -> PointStatus {
-    let (status, error) = match r {
-        Ok((_, s, _)) if s.interrupted => (
-            "interrupted",
-            Some("interrupted (Ctrl-C or SIGTERM)".into()),
-        ),
-        Ok(_) => ("done", None),
-        Err(e) => ("failed", Some(format!("{e:#}"))),
-    };
-    PointStatus {
-        index,
-        label: label.to_string(),
-        status: status.into(),
-        error,
-    }
-}
-
-/// The `--rerun` target and settings of the command line.
-pub(crate) fn rerun_of(args: &RunArgs) -> Option<(RerunTarget, VizConfig)> {
-    args.rerun.clone().map(|t| {
-        (
-            t,
-            VizConfig {
-                image_every: args.rerun_images,
-                network_every: args.rerun_network,
-            },
-        )
-    })
 }
 
 /// The scenario file with the command line's overrides.
@@ -292,12 +240,16 @@ fn load_scenario(path: &Path, seed: Option<u64>, trials: Option<usize>) -> Resul
 
 /// Refuse, before anything is written, a plan of runs that this machine cannot hold: the runs
 /// of a sweep go in parallel (one per core), so each must fit that many times (or `at_once`).
-fn check_fits(path: &Path, runs: &[(String, Scenario)], at_once: Option<usize>) -> Result<()> {
+fn check_fits(
+    path: &Path,
+    runs: &[(String, ResolvedScenario)],
+    at_once: Option<usize>,
+) -> Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let at_once = at_once.unwrap_or(cores.min(runs.len()));
     let physical = scenario::physical_memory();
     for (_, run) in runs {
-        if let Err(e) = run.resolved().check_memory(at_once, physical) {
+        if let Err(e) = run.check_memory(at_once, physical) {
             let text = std::fs::read_to_string(path).unwrap_or_default();
             return Err(ScenarioError::at_key(path, &text, e).into());
         }
@@ -305,126 +257,11 @@ fn check_fits(path: &Path, runs: &[(String, Scenario)], at_once: Option<usize>) 
     Ok(())
 }
 
-/// The label of a run's bar or lines, and of its oracle pass's.
-fn labels(label: &str, run: &Scenario, single: bool) -> (String, String) {
-    if single {
-        (run.name.clone(), "oracle".into())
-    } else {
-        (label.to_string(), format!("{label} oracle"))
-    }
-}
-
-/// Every run of the scenario, in parallel, each with its progress (the bars made here, in the
-/// sweep's order); the outcomes in that order.
-pub(crate) fn run_all(runs: &[(String, Scenario)], shared: &Shared) -> Vec<Result<RunOutcome>> {
-    let width = runs
-        .iter()
-        .map(|(label, run)| {
-            let (own, oracle) = labels(label, run, shared.single);
-            if run.oracle {
-                own.len().max(oracle.len())
-            } else {
-                own.len()
-            }
-        })
-        .max()
-        .unwrap_or(0);
-    let progress: Vec<TrialProgress> = runs
-        .iter()
-        .map(|(label, run)| {
-            let own = labels(label, run, shared.single).0;
-            shared.display.bar(&own, width, run.trials)
-        })
-        .collect();
-    runs.par_iter()
-        .zip(progress)
-        .map(|((label, run), mut progress)| run_one(label, run, shared, &mut progress))
-        .collect()
-}
-
-/// One run (a point of a sweep, or the whole scenario) and its oracle pass, observed by its
-/// progress display and, with `--rerun`, its recording.
-pub(crate) fn run_one(
-    label: &str,
-    run: &Scenario,
-    shared: &Shared,
-    progress: &mut TrialProgress,
-) -> Result<RunOutcome> {
-    let dir = if shared.single {
-        shared.out.to_path_buf()
-    } else {
-        shared.out.join(label)
-    };
-    let mut viz = crate::recording::open(
-        shared.rerun.as_ref(),
-        &dir,
-        &run.name,
-        label,
-        &shared.display,
-    )?;
-    let mut oracle_progress = progress.then(&labels(label, run, shared.single).1);
-    let mut control = RunControl::new(&STOP).observe(progress);
-    if let Some(v) = viz.as_mut() {
-        control = control.observe(v);
-    }
-    let name = if shared.single {
-        run.name.as_str()
-    } else {
-        label
-    };
-    let from = if shared.resume {
-        experiment::checkpoint_trial(&dir, run).with_context(|| format!("resume {name}"))?
-    } else {
-        None
-    };
-    if shared.resume && from.is_none() && dir.join(experiment::CHECKPOINT_FILE).exists() {
-        shared.display.message(&format!(
-            "{name}: {} is of another scenario; starting afresh",
-            dir.join(experiment::CHECKPOINT_FILE).display()
-        ));
-    }
-    let (summary, oracle) = if let Some((t, finished)) = from {
-        if !finished {
-            shared.display.message(&format!(
-                "{name}: resuming from trial {} (its checkpoint after trial {t})",
-                t + 1
-            ));
-        }
-        let r = experiment::resume_with_oracle(run, &dir, control, vec![&mut oracle_progress])
-            .with_context(|| format!("resume {name} from {}", dir.display()))?;
-        shared.display.message(&resumed_text(name, &r));
-        (r.summary, r.oracle)
-    } else {
-        experiment::run_with_oracle(run, &dir, control, vec![&mut oracle_progress])
-            .with_context(|| format!("run {name}"))?
-    };
-    Ok((label.to_string(), summary, oracle))
-}
-
-/// What a resumption did, in a line.
-fn resumed_text(name: &str, r: &experiment::Resumed) -> String {
-    if r.already_finished {
-        return format!(
-            "{name}: already finished ({} of {} trials); nothing run, nothing changed",
-            r.summary.trials_done, r.summary.trials_planned
-        );
-    }
-    let oracle = match (r.oracle.as_ref(), r.from.1) {
-        (None, _) => String::new(),
-        (Some(_), Some(t)) => format!("; its oracle pass went on from trial {}", t + 1),
-        (Some(_), None) => "; its oracle pass ran from its start".into(),
-    };
-    format!(
-        "{name}: resumed run ended at trial {} of {}{oracle}",
-        r.summary.trials_done, r.summary.trials_planned
-    )
-}
-
 /// Say every failed run, write each point's `point.json` and `sweep.csv` for a sweep (from the
 /// points' folders, as `visuomotor collect` does), print the table of results; the first
 /// failure (or the interruption) is the command's error.
 fn finish(
-    results: Vec<Result<RunOutcome>>,
+    results: Vec<Result<Outcome>>,
     scn: &Scenario,
     plan: &SweepPlan,
     shared: &Shared,

@@ -77,7 +77,7 @@ impl Averages {
                 }
             }
         } else {
-            *self.failed.entry(rec.status.clone()).or_default() += 1;
+            *self.failed.entry(rec.status.to_string()).or_default() += 1;
         }
         self.fine1_history.push(self.fine[0]);
     }

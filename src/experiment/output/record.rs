@@ -3,15 +3,99 @@
 use crate::robot::Joints;
 use nalgebra::{Point3, Vector4};
 
-/// Which move of a trial a [`MovePose`] is after.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which move of a trial a [`MovePose`] is after, or a [`TrialStatus`] is about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Stage {
     /// The set-target pose (the lamp there is the target).
     Target,
+    /// The return to the rest pose (after set-target mode, or before a target whose path
+    /// from where the arm is was unsafe). In statuses only: no [`MovePose`] is kept for it.
+    Rest,
     /// The coarse move (16).
     Coarse,
     /// Fine move `n` (18), counted from 1.
     Fine(usize),
+}
+
+impl std::fmt::Display for Stage {
+    /// `target`, `rest`, `coarse`, `fine1`, `fine2`, ...: the stage as the statuses of
+    /// `trials.csv` spell it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Stage::Target => f.write_str("target"),
+            Stage::Rest => f.write_str("rest"),
+            Stage::Coarse => f.write_str("coarse"),
+            Stage::Fine(n) => write!(f, "fine{n}"),
+        }
+    }
+}
+
+/// How a trial ended: the `status` column of `trials.csv` (its [`Display`](std::fmt::Display)
+/// is the text written there, stable across versions) and the key of `summary.json`'s
+/// `failed` counts. Every status a `trials.csv` can hold is listed in docs/scenarios.md.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum TrialStatus {
+    /// The trial went through (its learning step too, for a policy that learns).
+    Ok,
+    /// Not ended yet (a record being filled in; never written).
+    Unfinished,
+    /// The target sampler found no target with a safe path (`sampler_failed`).
+    SamplerFailed,
+    /// The safety check refused the motion of `stage`: into the zone named `zone`
+    /// (`coarse_rejected_table`), or, without a zone, outside the joint or motion limits
+    /// (`coarse_rejected_limits`).
+    Rejected { stage: Stage, zone: Option<String> },
+    /// The move of `stage` did not settle in time (`fine1_timeout`).
+    Timeout(Stage),
+    /// The watchdog stopped the move of `stage` (`coarse_watchdog`).
+    Watchdog(Stage),
+    /// The rig failed at `stage` otherwise (`target_fault`): a lost controller link, an
+    /// encoder or lamp reading it could not give.
+    Fault(Stage),
+    /// The cameras did not see the lamp at the target (`target_not_seen`).
+    TargetNotSeen,
+    /// ... after the coarse move (`coarse_not_seen`).
+    CoarseNotSeen,
+    /// ... after fine move 1 (`fine1_not_seen`); later fine moves only end the trial's moves.
+    Fine1NotSeen,
+    /// The policy gave no coarse move (`coarse_output_invalid`).
+    CoarseOutputInvalid,
+    /// The policy gave no fine move (`fine_output_invalid`).
+    FineOutputInvalid,
+    /// The policy's learning step failed (`learn_failed`).
+    LearnFailed,
+}
+
+impl TrialStatus {
+    /// Whether the trial went through.
+    pub fn is_ok(&self) -> bool {
+        *self == TrialStatus::Ok
+    }
+}
+
+impl std::fmt::Display for TrialStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TrialStatus::Ok => f.write_str("ok"),
+            TrialStatus::Unfinished => f.write_str("failed"),
+            TrialStatus::SamplerFailed => f.write_str("sampler_failed"),
+            TrialStatus::Rejected {
+                stage,
+                zone: Some(z),
+            } => write!(f, "{stage}_rejected_{z}"),
+            TrialStatus::Rejected { stage, zone: None } => write!(f, "{stage}_rejected_limits"),
+            TrialStatus::Timeout(stage) => write!(f, "{stage}_timeout"),
+            TrialStatus::Watchdog(stage) => write!(f, "{stage}_watchdog"),
+            TrialStatus::Fault(stage) => write!(f, "{stage}_fault"),
+            TrialStatus::TargetNotSeen => f.write_str("target_not_seen"),
+            TrialStatus::CoarseNotSeen => f.write_str("coarse_not_seen"),
+            TrialStatus::Fine1NotSeen => f.write_str("fine1_not_seen"),
+            TrialStatus::CoarseOutputInvalid => f.write_str("coarse_output_invalid"),
+            TrialStatus::FineOutputInvalid => f.write_str("fine_output_invalid"),
+            TrialStatus::LearnFailed => f.write_str("learn_failed"),
+        }
+    }
 }
 
 /// Where the arm was after one move (for the visualisation; not written to `trials.csv`).
@@ -55,8 +139,8 @@ pub struct TrialRecord {
     /// Learning steps completed before this trial (from 0): the clock of the learners'
     /// schedules and of step-timed events. A failed trial carries the same value as the next.
     pub learning_step: usize,
-    /// `ok` or the failure reason.
-    pub status: String,
+    /// How the trial ended.
+    pub status: TrialStatus,
     /// Whether the coarse move and fine move 1 were executed as commanded (the first
     /// adjustment of the two).
     pub executed: Executed,
@@ -75,7 +159,9 @@ pub struct TrialRecord {
     pub dv_px: Option<f64>,
     /// Whether the Jacobian update was skipped for a too small `dv`.
     pub jacobian_skipped: bool,
-    /// A problem in a later fine move of a trial that still learned.
+    /// A problem in a later fine move of a trial that still learned (`fine3_not_seen`, a
+    /// status of that move), or `stopped_early` when the policy ended the moves (the reason
+    /// in `detail`).
     pub note: Option<String>,
     /// The error message behind a failure.
     pub detail: String,
@@ -89,7 +175,7 @@ impl TrialRecord {
         TrialRecord {
             trial,
             learning_step: 0,
-            status: "failed".into(),
+            status: TrialStatus::Unfinished,
             executed: Executed::AsCommanded,
             learned: false,
             coarse_mm: None,
@@ -105,6 +191,6 @@ impl TrialRecord {
     }
 
     pub fn ok(&self) -> bool {
-        self.status == "ok"
+        self.status.is_ok()
     }
 }

@@ -6,11 +6,18 @@ use super::record::TrialRecord;
 use super::summary::{RunSummary, recovery};
 use crate::experiment::error::ExperimentError;
 use crate::learn::Learner;
-use crate::scenario::Scenario;
+use crate::scenario::{ResolvedScenario, Scenario};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// The saved state of a policy that is not one of this crate's learners (see
+/// [`ResultsWriter::policy_state`]).
+pub const POLICY_STATE_FILE: &str = "policy_state.json";
+
+/// The `schema_version` of `policy_state.json`.
+pub const POLICY_STATE_SCHEMA_VERSION: u32 = 1;
 
 /// Writes the result files of one run.
 pub struct ResultsWriter {
@@ -75,7 +82,7 @@ fn csv_field(s: &str) -> String {
 
 impl ResultsWriter {
     /// Create the folder and start `trials.csv`; write `scenario.toml`.
-    pub fn create(dir: &Path, scn: &Scenario) -> Result<Self, ExperimentError> {
+    pub fn create(dir: &Path, scn: &ResolvedScenario) -> Result<Self, ExperimentError> {
         std::fs::create_dir_all(dir).map_err(|source| ExperimentError::OutputFolder {
             path: dir.to_path_buf(),
             source,
@@ -191,7 +198,7 @@ impl ResultsWriter {
         let mut row = format!(
             "{},{},{}",
             rec.trial,
-            csv_field(&rec.status),
+            csv_field(&rec.status.to_string()),
             opt(rec.coarse_mm)
         );
         for n in 0..self.fine_moves {
@@ -256,6 +263,26 @@ impl ResultsWriter {
                 path: file.clone(),
                 source,
             })?;
+        write_atomic(&file, &json).map_err(io_error(&file))
+    }
+
+    /// `policy_state.json`: the saved state of a policy that is not one of this crate's
+    /// learners, `{"schema_version": 1, "policy": <its name>, "state": <its JSON>}`.
+    pub fn policy_state(
+        &mut self,
+        name: &str,
+        state: &serde_json::Value,
+    ) -> Result<(), ExperimentError> {
+        let file = self.dir.join(POLICY_STATE_FILE);
+        let doc = serde_json::json!({
+            "schema_version": POLICY_STATE_SCHEMA_VERSION,
+            "policy": name,
+            "state": state,
+        });
+        let json = serde_json::to_vec(&doc).map_err(|source| ExperimentError::Json {
+            path: file.clone(),
+            source,
+        })?;
         write_atomic(&file, &json).map_err(io_error(&file))
     }
 

@@ -12,7 +12,8 @@
 //! | `finished` | the run ended with its last trial: nothing to resume |
 //! | `files` | the files written as the run goes (`trials.csv`, `eval.csv`) and their lengths in bytes at `trial`: a resumed run cuts them back to these |
 //! | `eval_last` | the learning step of the last held-out evaluation written to `eval.csv` (`[evaluation]`), null if none |
-//! | `learner` | the learner's whole state (`learner_state.json`'s format), null for the oracle |
+//! | `learner` | a learner's whole state (`learner_state.json`'s format), null for any other policy |
+//! | `policy` | the state of a policy that is not one of the crate's learners ([`crate::experiment::Policy::save_state`], its own JSON), absent or null if it keeps none |
 //! | `sampler` | the target stream (ChaCha8 state) and the sampler's counters |
 //! | `camera_rng` | the camera noise stream (ChaCha8 state) |
 //! | `rig` | the rig's state ([`crate::sim::RigState`]: kinematic: joint angles, time in moves; rapier: also the servo state and the multibody's coordinates and velocities), null for the real arm |
@@ -25,26 +26,20 @@
 //!
 //! Floats outside the learner's state (which has its own exact encoding) are stored as their
 //! bit patterns (`f64::to_bits`), since serde_json as built here does not read every decimal
-//! back exactly. The policies keep no state between trials but the learner's (a trial's
-//! recall, the oracle's target, live only within the trial). The cameras' disturbances are a
+//! back exactly. A policy's state between trials is `learner` or `policy` (a trial's recall, the
+//! oracle's target, live only within the trial). The cameras' disturbances are a
 //! function of the trial and the step clock, put in again at the first resumed trial.
 
-use super::RunState;
-use crate::camera::StereoCameras;
 use crate::experiment::error::ExperimentError;
-use crate::experiment::evaluation::Evaluator;
-use crate::experiment::output::{Averages, ResultsWriter};
-use crate::experiment::rig_factory::build_rig_with_model;
+use crate::experiment::output::Averages;
 use crate::learn::LearnerState;
-use crate::robot::{ArmModel, Segment, rest_pose};
-use crate::safety::{SamplerStream, TargetSampler};
-use crate::scenario::Scenario;
+use crate::robot::Segment;
+use crate::safety::SamplerStream;
 use crate::sim::RigState;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
 
 /// The schema version of `checkpoint.json` this build writes and reads.
 pub const CHECKPOINT_SCHEMA_VERSION: u32 = 1;
@@ -64,6 +59,8 @@ pub struct Checkpoint {
     #[serde(default)]
     pub eval_last: Option<usize>,
     pub learner: Option<LearnerState>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub policy: Option<serde_json::Value>,
     pub sampler: SamplerStream,
     pub camera_rng: ChaCha8Rng,
     pub rig: Option<RigState>,
@@ -207,123 +204,4 @@ pub fn remove_stale(dir: &Path) -> Result<(), ExperimentError> {
         }
         _ => Ok(()),
     }
-}
-
-impl RunState<'_> {
-    /// The run's state after trial `trial` (`steps`: the step clock of the trials done).
-    pub(super) fn checkpoint(
-        &self,
-        trial: usize,
-        finished: bool,
-        learner: Option<LearnerState>,
-        steps: &[usize],
-        eval: Option<&Evaluator>,
-    ) -> Checkpoint {
-        let mut files = self.writer.as_you_go();
-        if let Some(ev) = eval {
-            files.insert("eval.csv".into(), ev.len());
-        }
-        Checkpoint {
-            schema_version: CHECKPOINT_SCHEMA_VERSION,
-            scenario: self.scn.to_toml(),
-            trial,
-            finished,
-            files,
-            eval_last: eval.and_then(Evaluator::last),
-            learner,
-            sampler: self.sampler.stream(),
-            camera_rng: self.cam_rng.clone(),
-            rig: self.rig.save_state(),
-            geometry: self
-                .rig
-                .model()
-                .changes()
-                .iter()
-                .map(|c| (c.segment, c.delta.to_bits()))
-                .collect(),
-            averages: AveragesState::from(&self.averages),
-            fired: self.fired.clone(),
-            events: self.writer.events().to_vec(),
-            steps: steps.to_vec(),
-            wall_time_s: self.wall.elapsed().as_secs_f64(),
-        }
-    }
-}
-
-impl<'a> RunState<'a> {
-    /// The state of a run of `scn` in `out` as its checkpoint `cp` saved it: the rig rebuilt
-    /// with the geometry changes, then its state put back; the files cut back to the
-    /// checkpoint's trial.
-    pub(super) fn resume(
-        scn: &'a Scenario,
-        out: &Path,
-        cp: &Checkpoint,
-    ) -> Result<Self, ExperimentError> {
-        let bad = |problem: String| ExperimentError::Checkpoint {
-            path: Checkpoint::path(out),
-            problem,
-        };
-        if cp.fired.len() != scn.events.len() {
-            return Err(bad(format!(
-                "{} events fired or not, the scenario has {}",
-                cp.fired.len(),
-                scn.events.len()
-            )));
-        }
-        let mut model = ArmModel::puma562()?;
-        for (segment, delta) in cp.geometry() {
-            model.change_segment(segment, delta)?;
-        }
-        let mut rig = build_rig_with_model(scn, model)?;
-        match &cp.rig {
-            Some(state) => rig
-                .restore_state(state)
-                .map_err(|e| bad(format!("its rig state: {e}")))?,
-            None if rig.save_state().is_some() => {
-                return Err(bad(format!("holds no state of the {} rig", rig.name())));
-            }
-            // The real arm: it is where it is.
-            None => {}
-        }
-        let writer = ResultsWriter::resume(out, scn, &cp.files, cp.events.clone(), cp.trial)?;
-        let cams = StereoCameras::new(scn.cameras.clone()).map_err(ExperimentError::Cameras)?;
-        let wall = Instant::now()
-            .checked_sub(Duration::from_secs_f64(cp.wall_time_s.max(0.0)))
-            .unwrap_or_else(Instant::now);
-        Ok(RunState {
-            scn,
-            wall,
-            writer,
-            rig,
-            cams,
-            nominal_sigma: scn.cameras.noise.sigma,
-            // The disturbances go into the cameras again before the first resumed trial.
-            applied: None,
-            sampler: TargetSampler::resume(scn.sampler, cp.sampler.clone()),
-            cam_rng: cp.camera_rng.clone(),
-            rest: rest_pose(),
-            averages: Averages::from(&cp.averages),
-            fired: cp.fired.clone(),
-            segments: cp.geometry(),
-        })
-    }
-}
-
-/// The learner saved in the learner run's checkpoint `cp` (in `out`), with the scenario's
-/// learner parameters (the same ones: the checkpoint is of this scenario).
-pub(super) fn learner_of(
-    cp: &Checkpoint,
-    scn: &Scenario,
-    out: &Path,
-) -> Result<Box<dyn crate::learn::Learner>, ExperimentError> {
-    let bad = |problem: String| ExperimentError::Checkpoint {
-        path: Checkpoint::path(out),
-        problem,
-    };
-    let mut state = cp
-        .learner
-        .clone()
-        .ok_or_else(|| bad("holds no learner state (is it the oracle's?)".into()))?;
-    state.config = scn.learner.config.clone();
-    crate::learn::from_state(state).map_err(|e| bad(format!("its learner state: {e}")))
 }

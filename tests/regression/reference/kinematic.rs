@@ -5,11 +5,10 @@ use super::compare::{Pair, library_config};
 use super::model::{Kind, Params, Sched, Scheme};
 use crate::common;
 use nalgebra::Vector4;
-use std::sync::atomic::AtomicBool;
-use visuomotor::camera::StereoCameras;
-use visuomotor::experiment::{self, Policy, PolicyError, RunControl, RunSummary, Stream};
-use visuomotor::learn::{LearnOutcome, Learner, LearnerConfig, TrialData};
-use visuomotor::rig::Rig;
+use visuomotor::experiment::{
+    self, FirstLook, Learned, Next, Policy, PolicyError, Run, RunSummary, Stream, Truth,
+};
+use visuomotor::learn::{JacobianUpdate, Learner, LearnerConfig, TrialData};
 use visuomotor::robot::Joints;
 use visuomotor::scenario::Scenario;
 
@@ -18,25 +17,35 @@ use visuomotor::scenario::Scenario;
 struct SideBySide(Pair);
 
 impl Policy for SideBySide {
+    fn name(&self) -> &str {
+        "side_by_side"
+    }
+    fn learns(&self) -> bool {
+        true
+    }
     fn coarse(
         &mut self,
         u_target: &Vector4<f64>,
-        _: &dyn Rig,
-        _: &StereoCameras,
+        _: Option<&FirstLook>,
+        _: &Truth,
     ) -> Result<Joints, PolicyError> {
         Ok(self.0.coarse(u_target)?)
     }
     fn fine(
         &mut self,
+        _: usize,
         theta_prev: &Joints,
         v_prev: &Vector4<f64>,
-        _: &dyn Rig,
-        _: &StereoCameras,
-    ) -> Result<Joints, PolicyError> {
-        Ok(self.0.fine(theta_prev, v_prev)?)
+        _: &Truth,
+    ) -> Result<Next, PolicyError> {
+        Ok(Next::Move(self.0.fine(theta_prev, v_prev)?))
     }
-    fn learn(&mut self, trial: &TrialData) -> Result<Option<LearnOutcome>, PolicyError> {
-        Ok(Some(self.0.learn(trial)?))
+    fn learn(&mut self, trial: &TrialData) -> Result<Option<Learned>, PolicyError> {
+        let o = self.0.learn(trial)?;
+        Ok(Some(Learned {
+            dv_px: Some(o.dv_norm),
+            jacobian_skipped: matches!(o.jacobian, JacobianUpdate::SkippedSmallDv),
+        }))
     }
     fn abandon(&mut self) {
         self.0.abandon();
@@ -133,8 +142,8 @@ fn scenario_text(
     s
 }
 
-/// Runs the scenario of `p` through `experiment::run_with` with the side-by-side policy; the
-/// library learner is built as `experiment::run` builds it (the scenario's resolved
+/// Runs the scenario of `p` through `experiment::Run` with the side-by-side policy; the
+/// library learner is built as `experiment::Run` builds its default learner (the scenario's resolved
 /// configuration, the learner stream's seed), and its configuration must be the one the
 /// reference was given.
 pub fn run(
@@ -147,13 +156,19 @@ pub fn run(
     let text = scenario_text(&p, seed, trials, fine_moves, trials / 2 + 1);
     let scn = Scenario::from_str_at(&text, std::path::Path::new("reference.toml"))
         .unwrap_or_else(|e| panic!("{name}: {e}\n{text}"));
-    let config: LearnerConfig = scn.resolved().learner.config;
+    let scn = scn.resolve();
+    let config: LearnerConfig = scn.learner.config.clone();
     assert_eq!(config, library_config(&p), "{name}: the scenario's learner");
     let learner_seed = experiment::stream_seed(seed, Stream::Learner);
     let mut policy = SideBySide(Pair::new(name, p, &config, learner_seed));
     let out = common::fresh_path("visuomotor-reference", name);
-    let stop = AtomicBool::new(false);
-    let summary = experiment::run_with(&scn, &out, &mut policy, RunControl::new(&stop)).unwrap();
+    let summary = Run::new(&scn)
+        .out(&out)
+        .policy(&mut policy)
+        .oracle(false)
+        .start()
+        .unwrap()
+        .summary;
     let _ = std::fs::remove_dir_all(&out);
     let pair = policy.0;
     eprintln!(
