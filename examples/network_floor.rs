@@ -160,10 +160,11 @@ fn main() -> Result<()> {
     for e in &scenario.events {
         // A segment change on the trial clock happened if its trial is done; on the step clock
         // if that many learning steps are.
-        let happened = e.when().is_ok_and(|w| match w.clock {
+        let w = e.when();
+        let happened = match w.clock {
             Clock::Trial => w.from as u64 <= at_trial_now,
             Clock::Step => w.from as u64 <= state.steps,
-        });
+        };
         if let Event::Segment {
             segment, delta_mm, ..
         } = e

@@ -63,6 +63,13 @@ fn malformed_scenarios_give_one_clear_error_and_exit_code_2() {
             "events[0].sigma",
         ),
         (
+            // Read into a typed `When` by the TOML reader; placed at its key all the same.
+            "bad_window",
+            "[[events]]\nkind = \"noise\"\nfrom_trial = 1\nsigma = 1.0\n\n\
+             [[events]]\nkind = \"dimming\"\nfrom_trial = 9\nto_trial = 3\nfactor = 0.5\n",
+            "bad_window.toml:9:1: events[1].to_trial: needs 1 <= from_trial <= to_trial",
+        ),
+        (
             "bad_segment",
             "[[events]]\nkind = \"segment\"\nat_trial = 3\nsegment = \"tail\"\ndelta_mm = 1\n",
             "unknown variant `tail`",

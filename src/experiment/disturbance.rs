@@ -36,11 +36,9 @@ impl Disturbances {
         d
     }
 
-    /// Add one event's disturbance at `now` (a validated event; one that is not adds nothing).
+    /// Add one event's disturbance at `now`.
     fn add(&mut self, ev: &Event, now: Now) {
-        let Ok(when) = ev.when() else {
-            return;
-        };
+        let when = ev.when();
         match ev {
             Event::Segment { .. } => {}
             Event::CameraDrift {

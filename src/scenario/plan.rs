@@ -15,6 +15,7 @@
 //! label are refused.
 
 use super::error::{ScenarioError, ScenarioErrorKind};
+use super::event::{WrittenEvents, timing_error};
 use super::spec::Scenario;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -285,9 +286,18 @@ fn sweep_point(
         value: value.clone(),
         error: Box::new(error),
     };
-    let run: Scenario = tree
-        .try_into()
-        .map_err(|e: toml::de::Error| wrap(ScenarioErrorKind::Syntax(e.message().to_string())))?;
+    let run: Scenario = tree.clone().try_into().map_err(|e: toml::de::Error| {
+        // An event's refused timing (a sweep over `events`) is a value out of range, as it is
+        // in the file.
+        let timing = tree
+            .try_into::<WrittenEvents>()
+            .ok()
+            .and_then(|w| timing_error(&w, e.message()));
+        wrap(match timing {
+            Some(err) => ScenarioErrorKind::Invalid(err),
+            None => ScenarioErrorKind::Syntax(e.message().to_string()),
+        })
+    })?;
     run.validate()
         .map_err(|e| wrap(ScenarioErrorKind::Invalid(e)))?;
     let point = SweepPoint {

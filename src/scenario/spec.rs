@@ -3,7 +3,7 @@
 
 use super::error::{ScenarioError, ScenarioErrorKind};
 use super::evaluation::{Evaluation, Figures};
-use super::event::Event;
+use super::event::{Event, WrittenEvents, timing_error};
 use super::kind::RigKind;
 use super::learner::LearnerSection;
 use super::span::line_col;
@@ -108,6 +108,14 @@ impl Scenario {
     /// Parse and validate scenario text; `path` names it in errors and gives the default name.
     pub fn from_str_at(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
         let mut s: Scenario = toml::from_str(text).map_err(|e| {
+            // An event's refused timing (its `try_from`) comes with the span of the event's
+            // table and without our key: placed at its key, as every other refused value is.
+            if let Some(err) = toml::from_str::<WrittenEvents>(text)
+                .ok()
+                .and_then(|w| timing_error(&w, e.message()))
+            {
+                return ScenarioError::at_key(path, text, err);
+            }
             let (line, column) = e.span().map(|sp| line_col(text, sp.start)).unzip();
             ScenarioError {
                 path: path.to_path_buf(),
@@ -239,6 +247,35 @@ mod tests {
             (first.key(), first.line),
             (Some("events[0].sigma"), Some(6))
         );
+    }
+
+    #[test]
+    fn a_refused_event_timing_is_reported_at_its_key() {
+        // Read into a `When` by the TOML reader, which knows only the event's table: placed
+        // at the key, as a value out of range is.
+        let text = "trials = 10\n\n[[events]]\nkind = \"noise\"\nfrom_trial = 1\nsigma = 1.0\n\n\
+                    [[events]]\nkind = \"dimming\"\nfrom_trial = 9\nto_trial = 3\nfactor = 0.5\n";
+        let e = error_of(text);
+        assert_eq!(e.key(), Some("events[1].to_trial"));
+        assert_eq!(
+            e.to_string(),
+            "t.toml:11:1: events[1].to_trial: needs 1 <= from_trial <= to_trial"
+        );
+        // In an inline table: the key itself.
+        let inline = "events = [\n  { kind = \"noise\", from_trial = 1, sigma = 1.0 },\n  \
+                      { kind = \"segment\", at_trial = 3, at_step = 2, segment = \"tool\", \
+                      delta_mm = 1.0 },\n]\n";
+        let e = error_of(inline);
+        assert_eq!(
+            e.to_string(),
+            "t.toml:3:37: events[1].at_step: give `at_trial` or `at_step`, not both"
+        );
+        // Another fault of the same event's table stays the reader's own message.
+        let e = error_of(&text.replace("factor = 0.5", "factor = 0.5\nfactr = 1"));
+        assert_eq!(e.key(), None);
+        assert!(e.to_string().contains("unknown field `factr`"), "{e}");
+        let e = error_of(&text.replace("factor = 0.5", "factor = \"x\""));
+        assert!(e.to_string().contains("invalid type"), "{e}");
     }
 
     #[test]

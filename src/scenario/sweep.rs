@@ -254,6 +254,27 @@ mod tests {
         assert_eq!(e.key(), Some("sweep.grid.\"trials\""), "{e}");
         let e = plan_of("[sweep.grid]\n\"seed\" = [1, 2]\n").unwrap_err();
         assert!(e.to_string().contains("seeds = [...]"), "{e}");
+        // A sweep over the events: each point's timing is checked, and a refused one names
+        // its key as in a file.
+        let events = "[sweep]\nkey = \"events\"\nvalues = [[], [{kind = \"noise\", \
+                      from_step = 9, to_step = 3, sigma = 1.0}]]\n";
+        let e = plan_of(events).unwrap_err();
+        let ScenarioErrorKind::SweepValue { error, .. } = &e.kind else {
+            panic!("{e}")
+        };
+        assert!(
+            matches!(&**error, ScenarioErrorKind::Invalid(c) if c.key == "events[0].to_step"),
+            "{e}"
+        );
+        assert!(
+            e.to_string()
+                .ends_with("events[0].to_step: needs 0 <= from_step <= to_step"),
+            "{e}"
+        );
+        assert_eq!(
+            labels(&events.replace("to_step = 3", "to_step = 30")).len(),
+            2
+        );
         let e = plan_of("[sweep.grid]\n\"learner.units\" = [20, 0]\n").unwrap_err();
         assert!(
             e.to_string().contains("sweep value learner.units = 0"),

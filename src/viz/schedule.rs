@@ -9,9 +9,8 @@ use std::collections::BTreeMap;
 pub(super) fn schedule(events: &[Event]) -> BTreeMap<(Clock, usize), Vec<String>> {
     let mut s: BTreeMap<(Clock, usize), Vec<String>> = BTreeMap::new();
     for ev in events {
-        // Segment changes are logged when the experiment applies them (on_event); an invalid
-        // event never reaches a run.
-        let Ok(when) = ev.when() else { continue };
+        // Segment changes are logged when the experiment applies them (on_event).
+        let when = ev.when();
         let mut put = |at: usize, text: String| s.entry((when.clock, at)).or_default().push(text);
         let to = when.to.unwrap_or(when.from);
         let by = when.describe(to);

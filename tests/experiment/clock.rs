@@ -18,7 +18,7 @@ const TEXT: &str = "trials = 40\nrig = \"kinematic\"\nseed = 3\noracle = true\n\
 #[test]
 fn events_on_the_step_clock_happen_after_that_many_learning_steps() {
     let scn = scenario(TEXT);
-    let when: Vec<_> = scn.events.iter().map(|e| e.when().unwrap()).collect();
+    let when: Vec<_> = scn.events.iter().map(|e| e.when()).collect();
     assert_eq!(when[1].clock, Clock::Step);
     let d = |trial, step| Disturbances::at(&scn.events, Now { trial, step });
     assert_eq!(d(40, 24).noise_sigma, None);

@@ -80,8 +80,8 @@ fn fig7(trials: usize, eval: &str) -> Scenario {
     scn.trials = trials;
     // The elongation within the shortened run, so that the evaluation's rig follows it.
     for ev in &mut scn.events {
-        if let visuomotor::scenario::Event::Segment { at_step, .. } = ev {
-            *at_step = Some(300);
+        if let visuomotor::scenario::Event::Segment { when, .. } = ev {
+            *when = visuomotor::scenario::When::at_step(300);
         }
     }
     scn

@@ -256,7 +256,7 @@ impl<'a> RunState<'a> {
                 segment, delta_mm, ..
             } = ev
                 && !self.fired[i]
-                && ev.when().is_ok_and(|w| w.reached(now))
+                && ev.when().reached(now)
             {
                 self.fired[i] = true;
                 self.rig.change_segment(*segment, delta_mm * 1e-3)?;
