@@ -47,9 +47,7 @@ const MAX_REDRAWS: usize = 1000;
 /// The `eval.csv` header for `fine_moves` fine moves.
 pub fn eval_header(fine_moves: usize) -> String {
     let mut h = String::from("step,trial");
-    for m in
-        std::iter::once("coarse".to_string()).chain((1..=fine_moves).map(|n| format!("fine{n}")))
-    {
+    for m in super::output::move_keys(fine_moves) {
         h += &format!(",{m}_mean_mm,{m}_median_mm,{m}_p90_mm,{m}_failed");
     }
     h += ",schema_version\n";

@@ -62,7 +62,7 @@ pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
     let mm = |x: Option<f64>| x.map(|v| format!("{v:.3}")).unwrap_or_default();
     for row in rows {
         let s = row.summary;
-        let fe = |k: &str| mm(s.final_error_mm.get(k).copied().flatten());
+        let fe = |m: usize| mm(s.final_mm(m));
         let rec = s
             .events
             .iter()
@@ -70,9 +70,7 @@ pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
             .map(|r| r.to_string())
             .collect::<Vec<_>>()
             .join(";");
-        let of = mm(row
-            .oracle
-            .and_then(|o| o.final_error_mm.get("fine1").copied().flatten()));
+        let of = mm(row.oracle.and_then(|o| o.final_mm(1)));
         table += &csv_field(if row.label.is_empty() {
             &s.scenario
         } else {
@@ -89,9 +87,9 @@ pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
             s.trials_done,
             s.ok_trials,
             s.failed.values().sum::<usize>(),
-            fe("coarse"),
-            fe("fine1"),
-            fe(&format!("fine{}", row.fine_moves)),
+            fe(0),
+            fe(1),
+            fe(row.fine_moves),
             rec,
             of
         );
@@ -134,21 +132,15 @@ pub fn plan_table(plan: &crate::scenario::SweepPlan, outcomes: &[Outcome]) -> St
 /// each is read from a row (`None`: the run has no such value, e.g. no recovery within it).
 type Figure = (&'static str, fn(&SweepRow) -> Option<f64>);
 
-fn final_mm(s: &RunSummary, key: &str) -> Option<f64> {
-    s.final_error_mm.get(key).copied().flatten()
-}
-
 const STAT_FIGURES: [Figure; 8] = [
     ("trials_done", |r| Some(r.summary.trials_done as f64)),
     ("ok", |r| Some(r.summary.ok_trials as f64)),
     ("failed", |r| {
         Some(r.summary.failed.values().sum::<usize>() as f64)
     }),
-    ("coarse_mm", |r| final_mm(r.summary, "coarse")),
-    ("fine1_mm", |r| final_mm(r.summary, "fine1")),
-    ("final_fine_mm", |r| {
-        final_mm(r.summary, &format!("fine{}", r.fine_moves))
-    }),
+    ("coarse_mm", |r| r.summary.final_mm(0)),
+    ("fine1_mm", |r| r.summary.final_mm(1)),
+    ("final_fine_mm", |r| r.summary.final_mm(r.fine_moves)),
     ("recovery_steps", |r| {
         r.summary
             .events
@@ -156,9 +148,7 @@ const STAT_FIGURES: [Figure; 8] = [
             .and_then(|e| e.recovery_steps)
             .map(|x| x as f64)
     }),
-    ("oracle_fine1_mm", |r| {
-        r.oracle.and_then(|o| final_mm(o, "fine1"))
-    }),
+    ("oracle_fine1_mm", |r| r.oracle.and_then(|o| o.final_mm(1))),
 ];
 
 /// A point's label without its seed part (`units=50_seed=3` -> `units=50`, `seed=3` -> ``).

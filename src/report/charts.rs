@@ -3,6 +3,7 @@
 
 use super::plot::{Plot, Series, Style, palette};
 use super::{Eval, Trials};
+use crate::experiment::output::move_key;
 
 /// Error curves of one run (Figs. 7 and 10): coarse and fine moves 1..K, log scale, the oracle's
 /// fine-move-1 curve dashed, events as vertical lines; with the run's held-out evaluation
@@ -16,7 +17,7 @@ pub fn error_curves(
     events: &[usize],
 ) -> Plot {
     let mut series = vec![Series {
-        label: "coarse".into(),
+        label: move_key(0),
         points: run.moving_average(0),
         color: palette(0),
         style: Style::Line { width: 2 },
@@ -35,7 +36,7 @@ pub fn error_curves(
         for n in 0..=e.fine_moves.min(run.fine_moves) {
             series.push(Series {
                 label: match n {
-                    0 => "held-out mean: coarse".into(),
+                    0 => format!("held-out mean: {}", move_key(0)),
                     n => format!("held-out mean: {n} fine"),
                 },
                 points: e.mean_curve(n),

@@ -1,7 +1,7 @@
 //! The paper's claims against what the runs measured, and `report.md` with the table and the
 //! figures.
 
-use super::figures::{FIG8_WINDOW, final_key};
+use super::figures::FIG8_WINDOW;
 use super::{ReportError, Runs, Trials};
 use crate::experiment::RunSummary;
 use std::fmt::Write as _;
@@ -253,7 +253,7 @@ fn measured(runs: &Runs) -> Result<Vec<Measured>, ReportError> {
             continue;
         }
         let by_n = runs.by_units(name)?;
-        let coarse = |s: &RunSummary| s.final_error_mm.get("coarse").copied().flatten();
+        let coarse = |s: &RunSummary| s.final_mm(0);
         c.push(Measured::new(
             units_claim(&by_n, reading),
             by_n.iter()
@@ -468,13 +468,7 @@ fn tight_claim(tight: &Trials, col: &Trials) -> Measured {
 
 /// The fine moves a run needs to reach `r` mm (its final moving averages), if any does.
 fn fine_moves_to(s: &RunSummary, r: f64) -> Option<usize> {
-    (0..s.final_error_mm.len()).find(|&k| {
-        s.final_error_mm
-            .get(&final_key(k))
-            .copied()
-            .flatten()
-            .is_some_and(|v| v <= r)
-    })
+    (0..s.final_error_mm.len()).find(|&k| s.final_mm(k).is_some_and(|v| v <= r))
 }
 
 /// The error after the last fine move at trial `t_pre` (just before the first event): the
@@ -546,12 +540,7 @@ fn units_claim(by_n: &[(f64, RunSummary)], reading: &str) -> (String, String, St
         .join(", ");
     let coarse = by_n
         .iter()
-        .map(|(n, s)| {
-            format!(
-                "{n}: {}",
-                fmt(s.final_error_mm.get("coarse").copied().flatten(), "mm")
-            )
-        })
+        .map(|(n, s)| format!("{n}: {}", fmt(s.final_mm(0), "mm")))
         .collect::<Vec<_>>()
         .join(", ");
     (

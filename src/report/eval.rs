@@ -3,6 +3,7 @@
 
 use super::ReportError;
 use super::trials::{check_row_schema, split_csv};
+use crate::experiment::output::move_key;
 use std::path::Path;
 
 /// One move's figures at one evaluation (mm; `None` when no target got that far).
@@ -50,8 +51,8 @@ impl Eval {
         else {
             return Err(not_eval());
         };
-        let names: Vec<String> = std::iter::once("coarse".to_string())
-            .chain((1..).map(|n| format!("fine{n}")))
+        let names: Vec<String> = (0..)
+            .map(move_key)
             .take_while(|m| col(&format!("{m}_mean_mm")).is_some())
             .collect();
         if names.is_empty() {

@@ -9,6 +9,7 @@ use super::{
     ReportError, TestPoint, error_curves, network_plot, p_curves, read_edges, read_network,
     test_move_plot, test_move_plot_titled,
 };
+use crate::experiment::output::move_key;
 use std::path::{Path, PathBuf};
 
 pub use super::claims::{Claims, PerSeed, claims, claims_over_seeds, write_report};
@@ -243,15 +244,6 @@ pub fn fig8(runs: &Runs) -> Result<(), ReportError> {
     )
 }
 
-/// The key of `final_error_mm` after `k` fine moves (`coarse` for 0).
-pub(super) fn final_key(k: usize) -> String {
-    if k == 0 {
-        "coarse".to_string()
-    } else {
-        format!("fine{k}")
-    }
-}
-
 /// Fig. 9: the final error after the coarse move and each fine move against N, for both
 /// readings of "λ and λ' are scaled in linearly with N" side by side: the whole schedule scaled
 /// (`fig9-units`) and only the initial values (`fig9-units-initial`, drawn when its runs are
@@ -278,22 +270,15 @@ fn fig9_plot(by_n: &[(f64, crate::experiment::RunSummary)], title: &str) -> Plot
         .unwrap_or(0);
     let mut series = Vec::new();
     for k in 0..kmax {
-        let key = final_key(k);
         series.push(Series {
             label: if k == 0 {
-                "coarse".into()
+                move_key(0)
             } else {
                 format!("{k} fine")
             },
             points: by_n
                 .iter()
-                .filter_map(|(n, s)| {
-                    s.final_error_mm
-                        .get(&key)
-                        .copied()
-                        .flatten()
-                        .map(|v| (*n, v))
-                })
+                .filter_map(|(n, s)| s.final_mm(k).map(|v| (*n, v)))
                 .collect(),
             color: palette(k),
             style: Style::Line {

@@ -2,6 +2,7 @@
 //! average, eq. (19)'s P_t(R), failure rates, quantiles).
 
 use super::ReportError;
+use crate::experiment::output::move_key;
 use crate::stats::{Rule, quantile};
 use std::path::Path;
 
@@ -90,7 +91,8 @@ impl Trials {
         let mut lines = text.lines();
         let header = split_csv(lines.next().unwrap_or(""));
         let col = |name: &str| header.iter().position(|h| h == name);
-        let (Some(ct), Some(cs), Some(cc)) = (col("trial"), col("status"), col("coarse_mm")) else {
+        let mm_col = |m: usize| col(&format!("{}_mm", move_key(m)));
+        let (Some(ct), Some(cs), Some(cc)) = (col("trial"), col("status"), mm_col(0)) else {
             return Err(ReportError::NotTrials {
                 path: path.to_path_buf(),
                 header,
@@ -100,7 +102,7 @@ impl Trials {
         let cl = col("learning_step");
         let cv = col("schema_version");
         let supported = crate::experiment::output::TRIALS_SCHEMA_VERSION;
-        let fine_cols: Vec<usize> = (1..).map_while(|n| col(&format!("fine{n}_mm"))).collect();
+        let fine_cols: Vec<usize> = (1..).map_while(mm_col).collect();
         let num = |s: &str| {
             if s.is_empty() {
                 None

@@ -3,7 +3,7 @@
 use super::recorder::Viz;
 use super::style::curve_color;
 use crate::experiment::TrialRecord;
-use crate::experiment::output::Averages;
+use crate::experiment::output::{Averages, move_key};
 use rerun::{Scalars, SeriesLines, SeriesPoints};
 
 impl Viz {
@@ -11,11 +11,7 @@ impl Viz {
     pub(super) fn log_series_styles(&mut self) {
         let fine = self.fine_moves;
         for n in 0..=fine {
-            let name = if n == 0 {
-                "coarse".to_string()
-            } else {
-                format!("fine{n}")
-            };
+            let name = move_key(n);
             let color = curve_color(n, fine);
             self.put_static(
                 &format!("error/raw/{name}"),
@@ -41,21 +37,17 @@ impl Viz {
     /// The errors of a successful trial, the moving averages and the failures so far.
     pub(super) fn log_scalars(&mut self, rec: &TrialRecord, averages: &Averages) {
         if rec.ok() {
-            if let Some(c) = rec.coarse_mm {
-                self.put("error/raw/coarse", &Scalars::single(c));
-            }
-            for (n, f) in rec.fine_mm.iter().enumerate() {
-                if let Some(f) = f {
-                    self.put(&format!("error/raw/fine{}", n + 1), &Scalars::single(*f));
+            let raw = std::iter::once(&rec.coarse_mm).chain(&rec.fine_mm);
+            for (m, e) in raw.enumerate() {
+                if let Some(e) = e {
+                    self.put(&format!("error/raw/{}", move_key(m)), &Scalars::single(*e));
                 }
             }
         }
-        if let Some(c) = averages.coarse {
-            self.put("error/avg/coarse", &Scalars::single(c));
-        }
-        for (n, f) in averages.fine.iter().enumerate() {
-            if let Some(f) = f {
-                self.put(&format!("error/avg/fine{}", n + 1), &Scalars::single(*f));
+        let avg = std::iter::once(&averages.coarse).chain(&averages.fine);
+        for (m, e) in avg.enumerate() {
+            if let Some(e) = e {
+                self.put(&format!("error/avg/{}", move_key(m)), &Scalars::single(*e));
             }
         }
         self.put("failed/total", &Scalars::single(self.failed as f64));

@@ -5,7 +5,8 @@
 //! snapshots for Fig. 6 (`network/t<trial>.csv`). An interrupted run leaves valid files for the
 //! trials done.
 //!
-//! - `record.rs`: one trial's outcome ([`TrialRecord`], [`TrialStatus`], [`MovePose`], [`Stage`]);
+//! - `record.rs`: one trial's outcome ([`TrialRecord`], [`TrialStatus`], [`MovePose`], [`Stage`])
+//!   and the keys of its moves in every file ([`move_key`], [`move_keys`]: `coarse`, `fine1`, ...);
 //! - `averages.rs`: the moving averages of the errors and the failure counts ([`Averages`]);
 //! - `summary.rs`: `summary.json` ([`RunSummary`]) and the recovery after geometry events;
 //! - `provenance.rs`: `provenance.json` ([`Provenance`]: build, command, host, times) and the
@@ -23,7 +24,7 @@ pub use provenance::{
     PROVENANCE_SCHEMA_VERSION, Provenance, Resumption, SUMMARY_SCHEMA_VERSION,
     TRIALS_SCHEMA_VERSION, utc_now,
 };
-pub use record::{Executed, MovePose, Stage, TrialRecord, TrialStatus};
+pub use record::{Executed, MovePose, Stage, TrialRecord, TrialStatus, move_key, move_keys};
 pub use summary::{
     BASELINE_STEPS, EventRecovery, RECOVERY_FACTOR, RECOVERY_WINDOW, RunSummary, StepErrors,
     recovery, robust_recovery,

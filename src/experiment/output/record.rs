@@ -3,6 +3,27 @@
 use crate::robot::Joints;
 use nalgebra::{Point3, Vector4};
 
+/// The key of move `m` of a trial (`m = 0` the coarse move, `m = k` fine move k) in every
+/// results file and view: `coarse`, `fine1`, `fine2`, ... It is the key of `summary.json`'s
+/// `final_error_mm`, the `<key>_mm` columns of `trials.csv`, the `<key>_mean_mm`,
+/// `<key>_median_mm`, `<key>_p90_mm`, `<key>_failed` columns of `eval.csv`, the stage in a
+/// status (`fine1_timeout`, [`Stage`]'s `Display`), and the name of the move's curve in the
+/// figures and in the Rerun view; made here only, so that the files and their readers cannot
+/// disagree.
+pub fn move_key(m: usize) -> String {
+    if m == 0 {
+        "coarse".to_string()
+    } else {
+        format!("fine{m}")
+    }
+}
+
+/// The keys of the moves of a trial with `fine_moves` fine moves, in order: `coarse`, `fine1`,
+/// ..., `fine{fine_moves}` (see [`move_key`]).
+pub fn move_keys(fine_moves: usize) -> impl Iterator<Item = String> {
+    (0..=fine_moves).map(move_key)
+}
+
 /// Which move of a trial a [`MovePose`] is after, or a [`TrialStatus`] is about.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Stage {
@@ -17,15 +38,27 @@ pub enum Stage {
     Fine(usize),
 }
 
+impl Stage {
+    /// The move's index for [`move_key`]: 0 for the coarse move, `n` for fine move `n`; `None`
+    /// for the set-target pose and the return to rest, which are not moves of the results.
+    pub fn move_index(self) -> Option<usize> {
+        match self {
+            Stage::Target | Stage::Rest => None,
+            Stage::Coarse => Some(0),
+            Stage::Fine(n) => Some(n),
+        }
+    }
+}
+
 impl std::fmt::Display for Stage {
-    /// `target`, `rest`, `coarse`, `fine1`, `fine2`, ...: the stage as the statuses of
-    /// `trials.csv` spell it.
+    /// `target`, `rest`, or the move's [`move_key`] (`coarse`, `fine1`, `fine2`, ...): the
+    /// stage as the statuses of `trials.csv` and the Rerun view spell it.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Stage::Target => f.write_str("target"),
             Stage::Rest => f.write_str("rest"),
-            Stage::Coarse => f.write_str("coarse"),
-            Stage::Fine(n) => write!(f, "fine{n}"),
+            Stage::Coarse => f.write_str(&move_key(0)),
+            Stage::Fine(n) => f.write_str(&move_key(*n)),
         }
     }
 }

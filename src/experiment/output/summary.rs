@@ -1,6 +1,7 @@
 //! `summary.json`: the run's final moving averages, failures and the recovery after each
 //! geometry event.
 
+use super::record::move_key;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -56,7 +57,8 @@ pub struct RunSummary {
     pub trials_planned: usize,
     pub trials_done: usize,
     pub interrupted: bool,
-    /// Moving averages at the last trial: `coarse`, `fine1`, ... (mm).
+    /// Moving averages at the last trial: `coarse`, `fine1`, ... (mm; keys by [`move_key`],
+    /// read with [`RunSummary::final_mm`]).
     pub final_error_mm: BTreeMap<String, Option<f64>>,
     pub ok_trials: usize,
     /// Learning steps made: trials whose learning step ran (failed trials do not learn; the
@@ -74,6 +76,15 @@ pub struct RunSummary {
     /// Simulated (or real) time in moves (s) and wall time (s).
     pub arm_time_s: f64,
     pub wall_time_s: f64,
+}
+
+impl RunSummary {
+    /// The moving average of move `m`'s error at the last trial (`final_error_mm` at
+    /// [`move_key`]`(m)`: 0 the coarse move, k fine move k), mm; `None` if the run has no such
+    /// move or no value for it.
+    pub fn final_mm(&self, m: usize) -> Option<f64> {
+        self.final_error_mm.get(&move_key(m)).copied().flatten()
+    }
 }
 
 /// The errors of the learning steps of a run, in order: `(trial, fine move 1, last fine move)`

@@ -2,7 +2,7 @@
 
 use super::averages::Averages;
 use super::provenance::{Provenance, SUMMARY_SCHEMA_VERSION, TRIALS_SCHEMA_VERSION};
-use super::record::TrialRecord;
+use super::record::{TrialRecord, move_key, move_keys};
 use super::summary::{RunSummary, recovery};
 use crate::experiment::error::ExperimentError;
 use crate::learn::Learner;
@@ -94,9 +94,9 @@ impl ResultsWriter {
         write_atomic(&scenario_toml, scn.to_toml().as_bytes()).map_err(io_error(&scenario_toml))?;
         let csv_path = dir.join("trials.csv");
         let mut csv = File::create(&csv_path).map_err(io_error(&csv_path))?;
-        let mut header = String::from("trial,status,coarse_mm");
-        for n in 1..=scn.fine_moves {
-            header += &format!(",fine{n}_mm");
+        let mut header = String::from("trial,status");
+        for m in move_keys(scn.fine_moves) {
+            header += &format!(",{m}_mm");
         }
         header += ",target_x_m,target_y_m,target_z_m,u1,u2,u3,u4,dv_px,jacobian_skipped,note,detail,\
              learning_step,executed,schema_version\n";
@@ -299,11 +299,11 @@ impl ResultsWriter {
         arm_time_s: f64,
         wall_time_s: f64,
     ) -> Result<RunSummary, ExperimentError> {
-        let mut final_error_mm = BTreeMap::new();
-        final_error_mm.insert("coarse".to_string(), avg.coarse);
-        for (n, f) in avg.fine.iter().enumerate() {
-            final_error_mm.insert(format!("fine{}", n + 1), *f);
-        }
+        let final_error_mm: BTreeMap<String, Option<f64>> = std::iter::once(avg.coarse)
+            .chain(avg.fine.iter().copied())
+            .enumerate()
+            .map(|(m, e)| (move_key(m), e))
+            .collect();
         let events = self
             .events
             .iter()
