@@ -227,3 +227,24 @@ impl TrialRecord {
         self.status.is_ok()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_moves_are_keyed_coarse_then_fine_from_1() {
+        assert_eq!(
+            move_keys(3).collect::<Vec<_>>(),
+            ["coarse", "fine1", "fine2", "fine3"]
+        );
+        assert_eq!(move_keys(0).collect::<Vec<_>>(), ["coarse"]);
+        // A stage in a status (`fine1_timeout`) and in the Rerun view is its move's key.
+        assert_eq!(Stage::Coarse.to_string(), move_key(0));
+        assert_eq!(Stage::Fine(12).to_string(), "fine12");
+        assert_eq!(Stage::Fine(12).move_index(), Some(12));
+        assert_eq!(Stage::Target.to_string(), "target");
+        assert_eq!(Stage::Rest.to_string(), "rest");
+        assert_eq!(Stage::Rest.move_index(), None);
+    }
+}
