@@ -203,7 +203,7 @@ fn a_policy_of_ones_own_gets_the_evaluation_the_checkpoints_and_its_step_events(
     assert_eq!(&steps[..3], ["0", "50", "100"], "{eval}");
     assert_eq!(
         steps.len(),
-        1 + ok.len() / 50 + usize::from(ok.len() % 50 != 0)
+        1 + ok.len() / 50 + usize::from(!ok.len().is_multiple_of(50))
     );
     // Its state, its own JSON in policy_state.json; no learner state.
     let state: serde_json::Value =
