@@ -1,8 +1,7 @@
 //! The kinematic arm: a fast [`Rig`] whose moves reach the commanded angles exactly and
 //! instantaneously in wall time (their simulated duration is the trajectory's).
 
-use super::RigState;
-use crate::rig::{MoveReport, Rig, RigError, verify_fresh};
+use crate::rig::{MoveReport, Rig, RigError, RigState, verify_fresh};
 use crate::robot::{ArmModel, GeometryChange, Joints, MotionLimits, Segment};
 use crate::safety::{CheckedMotion, SafetyChecker};
 use nalgebra::Point3;

@@ -9,9 +9,9 @@
 //! `settle_tolerance` of the target and slower than `settle_speed` — or fails with
 //! [`RigError::Timeout`].
 
+use super::ServoConfig;
 use super::weld::{self, CARRIER, Weld};
-use super::{RigState, ServoConfig};
-use crate::rig::{MoveReport, Rig, RigError, verify_fresh};
+use crate::rig::{MoveReport, Rig, RigError, RigState, verify_fresh};
 use crate::robot::trajectory::CONTROL_CYCLE;
 use crate::robot::{
     ArmModel, GeometryChange, JOINT_NAMES, Joints, LAMP_LINK, LINK_NAMES, MotionLimits, RobotError,

@@ -15,7 +15,7 @@
 //! | `learner` | the learner's whole state (`learner_state.json`'s format), null for the oracle |
 //! | `sampler` | the target stream (ChaCha8 state) and the sampler's counters |
 //! | `camera_rng` | the camera noise stream (ChaCha8 state) |
-//! | `rig` | the rig's state ([`crate::sim::RigState`]: kinematic: joint angles, time in moves; rapier: also the servo state and the multibody's coordinates and velocities), null for the real arm |
+//! | `rig` | the rig's state ([`crate::rig::RigState`]: kinematic: joint angles, time in moves; rapier: also the servo state and the multibody's coordinates and velocities), null for the real arm |
 //! | `geometry` | the segment changes applied so far, in order (segment, metres as `f64` bits) |
 //! | `averages` | the moving averages, counts and per-step errors ([`AveragesState`]) |
 //! | `fired` | which of the scenario's events have fired (segment changes happen once) |
@@ -36,10 +36,10 @@ use crate::experiment::evaluation::Evaluator;
 use crate::experiment::output::{Averages, ResultsWriter};
 use crate::experiment::rig_factory::build_rig_with_model;
 use crate::learn::LearnerState;
+use crate::rig::RigState;
 use crate::robot::{ArmModel, Segment, rest_pose};
 use crate::safety::{SamplerStream, TargetSampler};
 use crate::scenario::Scenario;
-use crate::sim::RigState;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
