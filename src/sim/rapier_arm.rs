@@ -426,7 +426,7 @@ impl Rig for RapierArm {
 }
 
 /// A structural problem of the URDF at `path`, found while loading it into rapier.
-pub(super) fn structure(path: &Path, problem: String) -> RigError {
+fn structure(path: &Path, problem: String) -> RigError {
     RigError::Geometry(RobotError::Structure {
         path: path.to_path_buf(),
         problem,

@@ -13,9 +13,7 @@
 //! the cameras' occlusion use the model's collision shapes outside the physics), so there are
 //! no collision shapes to move onto the carrier.
 
-use super::rapier_arm::structure;
-use crate::rig::RigError;
-use crate::robot::{ArmModel, JOINT_NAMES, LINK_NAMES, NUM_LINKS, urdf_pose};
+use crate::robot::{ArmModel, JOINT_NAMES, LINK_NAMES, NUM_LINKS, RobotError, urdf_pose};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::{MassProperties, Pose, Vector};
 use std::path::Path;
@@ -111,8 +109,8 @@ pub(super) struct Weld {
 
 impl Weld {
     /// The weld of the URDF `robot` (read from `path`) with the model's wrist angles and
-    /// geometry changes.
-    pub fn new(robot: &urdf_rs::Robot, model: &ArmModel, path: &Path) -> Result<Self, RigError> {
+    /// geometry changes; a carried link missing from the URDF is a structural error of `path`.
+    pub fn new(robot: &urdf_rs::Robot, model: &ArmModel, path: &Path) -> Result<Self, RobotError> {
         let mut parts = [Inertia {
             mass: 0.0,
             com: Vector3::zeros(),
@@ -120,11 +118,12 @@ impl Weld {
         }; CARRIED + 1];
         for (k, part) in parts.iter_mut().enumerate() {
             let name = LINK_NAMES[CARRIER + k];
-            let link = robot
-                .links
-                .iter()
-                .find(|l| l.name == name)
-                .ok_or_else(|| structure(path, format!("link `{name}` missing")))?;
+            let link = robot.links.iter().find(|l| l.name == name).ok_or_else(|| {
+                RobotError::Structure {
+                    path: path.to_path_buf(),
+                    problem: format!("link `{name}` missing"),
+                }
+            })?;
             *part = Inertia::from_urdf(&link.inertial);
         }
         let mut weld = Weld {
