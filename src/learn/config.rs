@@ -1,6 +1,7 @@
 //! Configuration of the two learners; defaults are the paper's section IV values.
 
 use super::init::InitRanges;
+use super::limits::{INPUT_LIMIT, MIN_DV_FLOOR};
 use super::schedule::Schedule;
 use super::{LearnError, StepParams, exact};
 use serde::de::Error as _;
@@ -9,19 +10,6 @@ use serde::{Deserialize, Deserializer, Serialize};
 /// Number of units of the paper's neural gas (section IV-A-1), the reference for
 /// [`NeuralGasConfig::scale_lambda_with_n`].
 pub const PAPER_N: usize = 300;
-
-/// One arc-minute in radians.
-pub const ARC_MINUTE: f64 = std::f64::consts::PI / 10_800.0;
-
-/// Largest accepted magnitude of any input coordinate (pixels) or joint angle (rad), and of any
-/// configured range. Larger finite values are rejected with [`LearnError::OutOfRange`]: they are
-/// no camera coordinates or joint angles, and they are what could make products overflow.
-pub const INPUT_LIMIT: f64 = 1e9;
-
-/// Smallest accepted [`NeuralGasConfig::min_dv_px`] / [`ExtendedSomConfig::min_dv_px`]. With the
-/// inputs bounded by [`INPUT_LIMIT`], this bounds the Widrow-Hoff step (9) and keeps the
-/// Jacobians finite.
-pub const MIN_DV_FLOOR: f64 = 1e-6;
 
 /// How the output values `θ` and `A` of the neighbours of the winner learn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

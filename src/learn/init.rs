@@ -1,7 +1,7 @@
 //! The boxes the units' initial values are drawn from (section IV-A-1), and where their defaults
 //! come from.
 
-use super::config::{ARC_MINUTE, INPUT_LIMIT};
+use super::limits::{ARC_MINUTE, INPUT_LIMIT};
 use super::{LearnError, exact};
 use serde::{Deserialize, Serialize};
 

@@ -66,6 +66,7 @@ mod error;
 mod exact;
 mod init;
 mod learner;
+mod limits;
 mod neural_gas;
 mod outcome;
 mod rank;
@@ -83,13 +84,11 @@ mod tests;
 
 pub use build::{build, from_state};
 pub use check::{check_finite, check_recall, check_trial};
-pub use config::{
-    ARC_MINUTE, ExtendedSomConfig, INPUT_LIMIT, LearnerConfig, MIN_DV_FLOOR, NeuralGasConfig,
-    OutputLearning, PAPER_N,
-};
+pub use config::{ExtendedSomConfig, LearnerConfig, NeuralGasConfig, OutputLearning, PAPER_N};
 pub use error::LearnError;
 pub use init::{FALLBACK_INPUT_BOX, FALLBACK_OUTPUT_BOX, InitRanges};
 pub use learner::Learner;
+pub use limits::{ARC_MINUTE, INPUT_LIMIT, MIN_DV_FLOOR};
 pub use neural_gas::NeuralGas;
 pub use outcome::{JacobianUpdate, LearnOutcome};
 pub use recall::Recall;
