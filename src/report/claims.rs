@@ -1,11 +1,41 @@
 //! The paper's claims against what the runs measured, and `report.md` with the table and the
-//! figures.
+//! figures: [`from_runs`] and [`from_seeds`] draw the figures ([`super::figures::FIGURES`]),
+//! measure the claims and write `report.md`.
 
-use super::figures::{FIG8_WINDOW, final_key};
+use super::figures::{FIG8_WINDOW, FIGURES, final_key};
 use super::{ReportError, Runs, Trials};
 use crate::experiment::RunSummary;
 use std::fmt::Write as _;
 use std::path::Path;
+
+/// Draw every figure of [`FIGURES`], then the claims table, which is written to `report.md`
+/// and returned.
+pub fn from_runs(runs: &Runs) -> Result<Claims, ReportError> {
+    for f in FIGURES {
+        (f.draw)(runs)?;
+    }
+    let c = claims(runs)?;
+    write_report(runs.out(), &c)?;
+    Ok(c)
+}
+
+/// Draw every figure of [`FIGURES`] from the first seed's runs, then the claims over every
+/// seed's runs ([`claims_over_seeds`]), written to the first seed's `report.md` (with the
+/// per-seed values) and returned. With one seed, the same as [`from_runs`].
+pub fn from_seeds(seeds: &[(String, Runs)]) -> Result<Claims, ReportError> {
+    let Some((_, first)) = seeds.first() else {
+        return Ok(Claims::default());
+    };
+    if seeds.len() == 1 {
+        return from_runs(first);
+    }
+    for f in FIGURES {
+        (f.draw)(first)?;
+    }
+    let c = claims_over_seeds(seeds)?;
+    write_report(first.out(), &c)?;
+    Ok(c)
+}
 
 /// Measured values next to the paper's claims.
 #[derive(Debug, Clone, Default)]

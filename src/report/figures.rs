@@ -1,19 +1,17 @@
 //! The paper's figures as a list of definitions, each a small function that reads what it needs
-//! from the runs' results and writes its PNG and SVG; then the claims table and `report.md`.
+//! from the runs' results and writes its PNG and SVG. The claims table and `report.md`, which
+//! shows these figures, are `claims.rs`'s ([`super::from_runs`] draws the figures, then writes
+//! the report).
 //!
 //! Running the scenarios is `crate::study`'s part (`study::figures`); this module only reads
 //! their results files.
 
 use super::plot::{self, Plot, Series, Style, palette};
 use super::{
-    ReportError, TestPoint, error_curves, network_plot, p_curves, read_edges, read_network,
+    ReportError, Runs, TestPoint, error_curves, network_plot, p_curves, read_edges, read_network,
     test_move_plot, test_move_plot_titled,
 };
 use std::path::{Path, PathBuf};
-
-pub use super::claims::{Claims, PerSeed, claims, claims_over_seeds, write_report};
-pub use super::read_summary;
-pub use super::runs::{FIGURE_SCENARIOS, Runs};
 
 /// A figure drawn from the runs: its name (as in the paper) and the function that draws it.
 #[derive(Debug, Clone, Copy)]
@@ -79,35 +77,6 @@ pub fn fig5_methods(
         (900, 560),
         base,
     )
-}
-
-/// Draw every figure of [`FIGURES`], then the claims table, which is written to `report.md`
-/// and returned.
-pub fn from_runs(runs: &Runs) -> Result<Claims, ReportError> {
-    for f in FIGURES {
-        (f.draw)(runs)?;
-    }
-    let c = claims(runs)?;
-    write_report(runs.out(), &c)?;
-    Ok(c)
-}
-
-/// Draw every figure of [`FIGURES`] from the first seed's runs, then the claims over every
-/// seed's runs ([`claims_over_seeds`]), written to the first seed's `report.md` (with the
-/// per-seed values) and returned. With one seed, the same as [`from_runs`].
-pub fn from_seeds(seeds: &[(String, Runs)]) -> Result<Claims, ReportError> {
-    let Some((_, first)) = seeds.first() else {
-        return Ok(Claims::default());
-    };
-    if seeds.len() == 1 {
-        return from_runs(first);
-    }
-    for f in FIGURES {
-        (f.draw)(first)?;
-    }
-    let c = claims_over_seeds(seeds)?;
-    write_report(first.out(), &c)?;
-    Ok(c)
 }
 
 /// Error curves of the run `name` with its oracle and events, into `<out>/<name>`.

@@ -9,8 +9,9 @@
 //! - `charts.rs`: the charts of the figures, built from results.
 //! - [`testmove`]: the Fig. 5 test move's record ([`TestPoint`]) and chart.
 //! - `runs.rs`: the folder of the figure runs ([`Runs`]).
-//! - [`figures`]: the list of figure definitions; `claims.rs`: the claims table and
-//!   `report.md`.
+//! - [`figures`]: the list of figure definitions, each drawing one figure from the runs.
+//! - `claims.rs`: the claims table ([`Claims`]) and `report.md`; [`from_runs`] and
+//!   [`from_seeds`] draw every figure, measure the claims and write `report.md`.
 //! - `error.rs`: [`ReportError`].
 
 mod charts;
@@ -25,7 +26,7 @@ pub mod testmove;
 mod trials;
 
 pub use charts::{error_curves, network_plot, p_curves};
-pub use claims::Claims;
+pub use claims::{Claims, PerSeed, claims, claims_over_seeds, from_runs, from_seeds, write_report};
 pub use error::ReportError;
 pub use eval::{Eval, EvalRow, MoveStats};
 pub use results::{read_edges, read_network, read_summary};

@@ -202,5 +202,5 @@ pub fn figures(
     let trees: Vec<(String, Runs)> = (0..n)
         .map(|k| (seed_label(&seeds, k), Runs::new(&seed_root(&opts.out, k))))
         .collect();
-    Ok(report::figures::from_seeds(&trees)?)
+    Ok(report::from_seeds(&trees)?)
 }

@@ -138,8 +138,7 @@ fn the_figure_study_runs_each_scenario_per_seed_and_gives_claims_with_intervals(
         .iter()
         .enumerate()
     {
-        let one =
-            visuomotor::report::figures::claims(&visuomotor::report::Runs::new(root)).unwrap();
+        let one = visuomotor::report::claims(&visuomotor::report::Runs::new(root)).unwrap();
         let v = first.values[k].unwrap();
         assert!(
             one.rows[0].2.starts_with(&format!("{v:.2} mm")),
