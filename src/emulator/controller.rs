@@ -1,10 +1,10 @@
-//! The emulated controller's state, how it is built, and its latched faults.
+//! The emulated controller's state, how it is built, its latched faults, and its status (built
+//! here, from its counts kept as one [`EmulatorCounts`]).
 
 use super::config::EmulatorConfig;
 use super::error::EmulatorError;
-use super::injection::InjectedFaults;
 use super::misbehave::Misbehaviour;
-use super::status::TickRecord;
+use super::status::{EmulatorCounts, EmulatorStatus, TickRecord};
 use crate::hardware::CycleTimer;
 use crate::hardware::protocol::{Command, EncoderScale, FaultCode, Status};
 use crate::robot::rest_pose;
@@ -33,7 +33,6 @@ pub struct Emulator {
     /// Tick of the last feedback sent (the tick a command must echo).
     pub(super) tick: u32,
     pub(super) session: Option<Session>,
-    pub(super) sessions: u32,
     pub(super) session_ended: bool,
     /// Command for the current tick and whether a stale one was seen.
     pub(super) pending: Option<Command>,
@@ -44,23 +43,10 @@ pub struct Emulator {
     pub(super) estop: bool,
     pub(super) lamp: bool,
     pub(super) applied_tick: u32,
-    pub(super) lost_total: u32,
-    pub(super) late_total: u16,
-    pub(super) consecutive_lost: u16,
-    pub(super) commands_applied: u64,
-    /// Setpoint commands applied (tracked): 0 means the host commanded no motion.
-    pub(super) setpoints_applied: u64,
-    /// Commands received in time but refused (ignored while faulted, or beyond a limit).
-    pub(super) refused: u64,
-    /// The setpoint at the start, and the largest distance (rad) of any setpoint from it.
+    /// The setpoint at the start (the counts' `max_setpoint_travel` is measured from it).
     pub(super) start_setpoint: [i32; 3],
-    pub(super) max_travel: f64,
-    pub(super) rejected: u64,
-    pub(super) rejected_checksum: u64,
-    pub(super) foreign: u64,
-    pub(super) late_frames: u64,
-    pub(super) overruns: u64,
-    pub(super) injected: InjectedFaults,
+    /// What the emulator counted: the part of its status it keeps as one value.
+    pub(super) counts: EmulatorCounts,
     pub(super) frozen: Option<Vec<u8>>,
     /// Delayed datagrams: (release time, inbound?, bytes, peer).
     pub(super) delayed: Vec<(Instant, bool, Vec<u8>, SocketAddr)>,
@@ -154,7 +140,6 @@ impl Emulator {
             session_rng,
             tick: config.start_tick,
             session: None,
-            sessions: 0,
             session_ended: false,
             pending: None,
             late_seen: false,
@@ -164,20 +149,8 @@ impl Emulator {
             estop: false,
             lamp: true,
             applied_tick: 0,
-            lost_total: 0,
-            late_total: 0,
-            consecutive_lost: 0,
-            commands_applied: 0,
-            setpoints_applied: 0,
-            refused: 0,
             start_setpoint: setpoint,
-            max_travel: 0.0,
-            rejected: 0,
-            rejected_checksum: 0,
-            foreign: 0,
-            late_frames: 0,
-            overruns: 0,
-            injected: InjectedFaults::default(),
+            counts: EmulatorCounts::default(),
             frozen: None,
             delayed: Vec::new(),
             held: [None, None],
@@ -191,6 +164,23 @@ impl Emulator {
     /// The bound address.
     pub fn addr(&self) -> SocketAddr {
         self.addr
+    }
+
+    /// The state after the latest tick: the counts as they are, with the arm's joints, the
+    /// setpoint, the status word and the latched fault.
+    pub(super) fn status(&self) -> EmulatorStatus {
+        let (q, _) = self.arm.state();
+        let sp = self.scale.to_rad(&self.setpoint);
+        EmulatorStatus {
+            tick: self.tick,
+            joints: [q[0], q[1], q[2]],
+            setpoint: [sp[0], sp[1], sp[2]],
+            status: self.last_status.0,
+            fault: self.fault,
+            fault_joint: self.fault_joint,
+            session_active: self.session.is_some(),
+            counts: self.counts,
+        }
     }
 
     pub(super) fn press_estop(&mut self) {

@@ -1,23 +1,14 @@
 //! Fault injection on the datagrams in both directions: drop, corrupt, delay or reorder them at
 //! the configured rates, with draws from the emulator's seeded ChaCha8 RNG, then deliver them
-//! (inbound: to the decoder; outbound: to the socket).
+//! (inbound: to the decoder; outbound: to the socket). What it did is counted in the status's
+//! [`super::InjectedFaults`].
 
 use super::controller::Emulator;
 use super::faults::FaultDirection;
 use crate::hardware::protocol::Frame;
 use rand::RngExt;
-use serde::Serialize;
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
-
-/// Counts of what fault injection did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct InjectedFaults {
-    pub dropped: u64,
-    pub delayed: u64,
-    pub reordered: u64,
-    pub corrupted: u64,
-}
 
 impl Emulator {
     /// Pass a datagram through fault injection, then deliver it (inbound: to the decoder;
@@ -39,7 +30,7 @@ impl Emulator {
             let (drop, corrupt, delay, reorder) =
                 (f.drop_rate, f.corrupt_rate, f.delay_rate, f.reorder_rate);
             if drop > 0.0 && self.rng.random_bool(drop) {
-                self.injected.dropped += 1;
+                self.counts.injected.dropped += 1;
                 return;
             }
             if corrupt > 0.0 && self.rng.random_bool(corrupt) && !bytes.is_empty() {
@@ -52,17 +43,17 @@ impl Emulator {
                         bytes[b / 8] ^= 1 << (b % 8);
                     }
                 }
-                self.injected.corrupted += 1;
+                self.counts.injected.corrupted += 1;
             }
             if delay > 0.0 && self.rng.random_bool(delay) {
-                self.injected.delayed += 1;
+                self.counts.injected.delayed += 1;
                 let release = now + Duration::from_secs_f64(self.config.faults.delay);
                 self.delayed.push((release, inbound, bytes, peer));
                 return;
             }
             let dir = usize::from(!inbound);
             if reorder > 0.0 && self.held[dir].is_none() && self.rng.random_bool(reorder) {
-                self.injected.reordered += 1;
+                self.counts.injected.reordered += 1;
                 self.held[dir] = Some((now, bytes, peer));
                 return;
             }

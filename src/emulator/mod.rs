@@ -19,15 +19,16 @@
 //! per tick.
 //!
 //! - `config`, `faults`: [`EmulatorConfig`] and its `[faults]` table [`FaultConfig`].
-//! - `controller`: the [`Emulator`]'s state, how it is built, its latched faults.
+//! - `controller`: the [`Emulator`]'s state, how it is built, its latched faults, its status.
 //! - `session`: hello, bye and the commands of the host that said hello.
 //! - `tick`: one tick (command or hold, watchdog, arm cycle, feedback).
 //! - `misbehave`, `repair`: rules broken on purpose ([`Misbehaviour`]) for the conformance
 //!   suite, and the lenient decoding some of them need.
-//! - `injection`: fault injection on the datagrams ([`InjectedFaults`]).
+//! - `injection`: fault injection on the datagrams (what it did: [`InjectedFaults`]).
 //! - `serve`, `handle`: the clock loop and the in-process [`EmulatorHandle`].
-//! - `status`: [`EmulatorStatus`], [`TickRecord`], [`EmulatorReport`]; `error`:
-//!   [`EmulatorError`].
+//! - `status`: [`EmulatorCounts`] (what the emulator counts, kept as one value, fault
+//!   injection's [`InjectedFaults`] among them), [`EmulatorStatus`] (the counts and the state
+//!   after a tick), [`TickRecord`], [`EmulatorReport`]; `error`: [`EmulatorError`].
 
 mod config;
 mod controller;
@@ -47,6 +48,5 @@ pub use controller::Emulator;
 pub use error::EmulatorError;
 pub use faults::{FaultConfig, FaultDirection};
 pub use handle::EmulatorHandle;
-pub use injection::InjectedFaults;
 pub use misbehave::Misbehaviour;
-pub use status::{EmulatorReport, EmulatorStatus, TickRecord};
+pub use status::{EmulatorCounts, EmulatorReport, EmulatorStatus, InjectedFaults, TickRecord};

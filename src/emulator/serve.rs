@@ -144,7 +144,7 @@ impl Emulator {
         *last_tick_start = Some(now);
         if now > *next + self.period {
             // Missed a whole period: re-anchor rather than run ticks back to back.
-            self.overruns += 1;
+            self.counts.overruns += 1;
             *next = now;
         }
     }

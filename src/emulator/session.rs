@@ -16,9 +16,9 @@ impl Emulator {
         let frame = match self.decode(bytes) {
             Ok(f) => f,
             Err(e) => {
-                self.rejected += 1;
+                self.counts.rejected_frames += 1;
                 if matches!(e, protocol::DecodeError::Checksum { .. }) {
-                    self.rejected_checksum += 1;
+                    self.counts.rejected_checksum += 1;
                 }
                 return;
             }
@@ -31,13 +31,13 @@ impl Emulator {
                     self.pending = None;
                     self.session_ended = true;
                 } else {
-                    self.foreign += 1;
+                    self.counts.foreign_frames += 1;
                 }
             }
             Frame::Command(c) => self.on_command(c, from),
             Frame::Config(_) | Frame::Feedback(_) => {
                 // Controller frames sent to the controller: not ours to act on.
-                self.rejected += 1;
+                self.counts.rejected_frames += 1;
             }
         }
     }
@@ -56,7 +56,7 @@ impl Emulator {
         let id = match &self.session {
             Some(s) if s.host == from => s.id,
             Some(_) => {
-                self.foreign += 1;
+                self.counts.foreign_frames += 1;
                 return;
             }
             None => {
@@ -73,14 +73,14 @@ impl Emulator {
                     started: now,
                     armed: false,
                 });
-                self.sessions += 1;
+                self.counts.sessions += 1;
                 self.frozen = None;
                 // The counters are the session's; the tick, the lamp and a latched fault carry
                 // over from the last session.
                 self.applied_tick = 0;
-                self.lost_total = 0;
-                self.late_total = 0;
-                self.consecutive_lost = 0;
+                self.counts.lost_total = 0;
+                self.counts.late_total = 0;
+                self.counts.consecutive_lost = 0;
                 self.pending = None;
                 id
             }
@@ -108,7 +108,7 @@ impl Emulator {
     /// dropped. Ticks compare across the wrap-around (`tick_delta`).
     fn on_command(&mut self, c: Command, from: SocketAddr) {
         if !self.is_ours(from, c.session) {
-            self.foreign += 1;
+            self.counts.foreign_frames += 1;
             return;
         }
         // The first command from the host arms the watchdog, timely or not.
@@ -122,13 +122,13 @@ impl Emulator {
             }
         } else if age > 0 || c.tick == 0 {
             self.late_seen = true;
-            self.late_frames += 1;
+            self.counts.late_frames += 1;
             if self.mis(M::AcceptStaleTick) && self.pending.is_none() {
                 self.pending = Some(c);
             }
         } else {
             // Echoes a tick not yet sent: not a real answer.
-            self.rejected += 1;
+            self.counts.rejected_frames += 1;
             if self.mis(M::AcceptFutureTick) && self.pending.is_none() {
                 self.pending = Some(c);
             }

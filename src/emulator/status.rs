@@ -1,25 +1,27 @@
-//! What the emulator tells: its state after a tick, one tick of its log, and the report when it
-//! ends.
+//! What the emulator tells: its counts ([`EmulatorCounts`], fault injection's among them), its
+//! state after a tick (built from the counts by the emulator, `controller.rs`), one tick of its
+//! log, and the report when it ends.
 
-use super::controller::Emulator;
-use super::injection::InjectedFaults;
 use crate::hardware::TimingReport;
 use crate::hardware::protocol::{FaultCode, Mode, Status};
 use crate::robot::Joints;
 use serde::Serialize;
 
-/// The emulator's state after a tick.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct EmulatorStatus {
-    pub tick: u32,
-    /// True joint angles (rad).
-    pub joints: [f64; 3],
-    /// The setpoint the servos track (rad).
-    pub setpoint: [f64; 3],
-    pub status: u16,
-    pub fault: FaultCode,
-    pub fault_joint: u8,
-    pub session_active: bool,
+/// Counts of what fault injection did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct InjectedFaults {
+    pub dropped: u64,
+    pub delayed: u64,
+    pub reordered: u64,
+    pub corrupted: u64,
+}
+
+/// What the emulator counts: since it started, except `lost_total`, `late_total` and
+/// `consecutive_lost`, which are the session's (as its feedback frames report them). Kept by
+/// the emulator as this one value and copied whole into each [`EmulatorStatus`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct EmulatorCounts {
+    /// Sessions opened.
     pub sessions: u32,
     pub lost_total: u32,
     pub late_total: u16,
@@ -43,6 +45,23 @@ pub struct EmulatorStatus {
     pub injected: InjectedFaults,
     /// Ticks that started more than one period late (the schedule was re-anchored).
     pub overruns: u64,
+}
+
+/// The emulator's state after a tick: where the arm is, the status word, the latched fault and
+/// the [`EmulatorCounts`] (in JSON, the counts' keys sit beside the others, as one object).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EmulatorStatus {
+    pub tick: u32,
+    /// True joint angles (rad).
+    pub joints: [f64; 3],
+    /// The setpoint the servos track (rad).
+    pub setpoint: [f64; 3],
+    pub status: u16,
+    pub fault: FaultCode,
+    pub fault_joint: u8,
+    pub session_active: bool,
+    #[serde(flatten)]
+    pub counts: EmulatorCounts,
 }
 
 impl EmulatorStatus {
@@ -71,35 +90,4 @@ pub struct EmulatorReport {
     pub ticks: u64,
     pub timing: TimingReport,
     pub status: EmulatorStatus,
-}
-
-impl Emulator {
-    /// The state after the latest tick.
-    pub(super) fn status(&self) -> EmulatorStatus {
-        let (q, _) = self.arm.state();
-        let sp = self.scale.to_rad(&self.setpoint);
-        EmulatorStatus {
-            tick: self.tick,
-            joints: [q[0], q[1], q[2]],
-            setpoint: [sp[0], sp[1], sp[2]],
-            status: self.last_status.0,
-            fault: self.fault,
-            fault_joint: self.fault_joint,
-            session_active: self.session.is_some(),
-            sessions: self.sessions,
-            lost_total: self.lost_total,
-            late_total: self.late_total,
-            consecutive_lost: self.consecutive_lost,
-            commands_applied: self.commands_applied,
-            setpoints_applied: self.setpoints_applied,
-            refused_commands: self.refused,
-            max_setpoint_travel: self.max_travel,
-            rejected_frames: self.rejected,
-            rejected_checksum: self.rejected_checksum,
-            foreign_frames: self.foreign,
-            late_frames: self.late_frames,
-            injected: self.injected,
-            overruns: self.overruns,
-        }
-    }
 }

@@ -27,7 +27,7 @@ impl Emulator {
         let holding = self.take_command(cmd, late);
         let travel =
             (self.scale.to_rad(&self.setpoint) - self.scale.to_rad(&self.start_setpoint)).amax();
-        self.max_travel = self.max_travel.max(travel);
+        self.counts.max_setpoint_travel = self.counts.max_setpoint_travel.max(travel);
         let setpoint = self.scale.to_rad(&self.setpoint);
         self.arm.cycle(&setpoint);
         self.tick = next_tick(self.tick);
@@ -58,12 +58,12 @@ impl Emulator {
         let armed = self.session.as_ref().is_some_and(|s| s.armed);
         let Some(c) = cmd else {
             if armed {
-                self.lost_total += 1;
-                self.consecutive_lost = self.consecutive_lost.saturating_add(1);
+                self.counts.lost_total += 1;
+                self.counts.consecutive_lost = self.counts.consecutive_lost.saturating_add(1);
                 if late {
-                    self.late_total = self.late_total.saturating_add(1);
+                    self.counts.late_total = self.counts.late_total.saturating_add(1);
                 }
-                if self.consecutive_lost >= self.config.max_lost_cycles
+                if self.counts.consecutive_lost >= self.config.max_lost_cycles
                     && (self.fault == FaultCode::None || self.mis(M::Relatch))
                     && !self.mis(M::NoLatchOnSilence)
                 {
@@ -82,13 +82,13 @@ impl Emulator {
         // A command in time feeds the watchdog and switches the lamp even when it is refused;
         // only a command carried out moves `applied_tick`, so that the host sees a refusal
         // (issue 18, point 2).
-        self.consecutive_lost = 0;
+        self.counts.consecutive_lost = 0;
         self.lamp = c.lamp;
         if self.apply(&c) || self.mis(M::AppliedTickWhileFaulted) {
             self.applied_tick = c.tick;
-            self.commands_applied += 1;
+            self.counts.commands_applied += 1;
         } else {
-            self.refused += 1;
+            self.counts.refused_commands += 1;
         }
         false
     }
@@ -135,9 +135,9 @@ impl Emulator {
             fault: self.fault,
             fault_joint: self.fault_joint,
             applied_tick: self.applied_tick,
-            lost_total: self.lost_total,
-            consecutive_lost: self.consecutive_lost,
-            late_total: self.late_total,
+            lost_total: self.counts.lost_total,
+            consecutive_lost: self.counts.consecutive_lost,
+            late_total: self.counts.late_total,
         });
         let bytes = if frozen {
             self.frozen.get_or_insert_with(|| fb.encode()).clone()
@@ -179,7 +179,7 @@ impl Emulator {
                     return false;
                 }
                 self.setpoint = c.setpoint;
-                self.setpoints_applied += 1;
+                self.counts.setpoints_applied += 1;
                 true
             }
         }

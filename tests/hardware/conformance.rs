@@ -30,7 +30,10 @@ fn suite(config: EmulatorConfig, motion: Option<MotionBox>) -> ConformanceReport
     .unwrap();
     let s = emu.stop();
     if motion.is_none() {
-        assert_eq!(s.status.setpoints_applied, 0, "the suite commanded motion");
+        assert_eq!(
+            s.status.counts.setpoints_applied, 0,
+            "the suite commanded motion"
+        );
     }
     report
 }

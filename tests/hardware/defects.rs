@@ -140,10 +140,10 @@ fn the_tick_counter_wraps_on_both_sides() {
     let after = raw.feedback();
     assert_eq!(after.tick, next_tick(u32::MAX));
     assert_eq!(after.tick, 1);
-    let late_before = emu.status().late_frames;
+    let late_before = emu.status().counts.late_frames;
     raw.send(&raw.command(&before, Mode::Hold, [0; 3]));
     let fb = raw.feedback();
-    assert_eq!(emu.status().late_frames, late_before + 1);
+    assert_eq!(emu.status().counts.late_frames, late_before + 1);
     assert!(fb.late_total >= 1, "{fb:?}");
 }
 
@@ -174,7 +174,7 @@ fn a_refused_command_is_visible_to_the_host() {
         assert!(next.status.has(Status::FAULT));
         f = next;
     }
-    assert!(emu.status().refused_commands >= 8);
+    assert!(emu.status().counts.refused_commands >= 8);
     raw.send(&raw.command(&f, Mode::Reset, [0; 3]));
     let reset = raw.feedback();
     assert_eq!((reset.applied_tick, reset.fault), (f.tick, FaultCode::None));

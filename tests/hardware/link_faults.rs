@@ -35,7 +35,7 @@ fn corrupted_frames_are_rejected_and_never_acted_on() {
         fb = raw.feedback();
     }
     let s = emu.status();
-    assert!(s.rejected_checksum >= 25, "{s:?}");
+    assert!(s.counts.rejected_checksum >= 25, "{s:?}");
     assert_ne!(fb.setpoint, target, "a corrupted setpoint was applied");
     assert_eq!(s.fault, FaultCode::None);
     assert!(
@@ -61,7 +61,7 @@ fn corrupted_frames_are_rejected_and_never_acted_on() {
     }
     let (hs, es) = (hw.stats(), emu.status());
     assert!(hs.checksum_errors > 0, "{hs:?}");
-    assert!(es.rejected_checksum > 0, "{es:?}");
+    assert!(es.counts.rejected_checksum > 0, "{es:?}");
     assert_eq!(es.fault, FaultCode::None);
 }
 
@@ -83,11 +83,11 @@ fn five_percent_packet_loss_still_completes() {
     let (hs, es) = (hw.stats(), emu.status());
     eprintln!(
         "5% loss: host {hs:?}, emulator lost {} injected {:?}",
-        es.lost_total, es.injected
+        es.counts.lost_total, es.counts.injected
     );
-    assert!(es.injected.dropped > 20);
+    assert!(es.counts.injected.dropped > 20);
     assert!(hs.missed > 0 && hs.resent > 0);
-    assert!(es.lost_total > 0);
+    assert!(es.counts.lost_total > 0);
     assert_eq!(es.fault, FaultCode::None);
 }
 
@@ -109,10 +109,10 @@ fn delayed_and_reordered_packets_still_complete() {
     }
     let (hs, es) = (hw.stats(), emu.status());
     assert!(
-        es.injected.delayed > 0 && es.injected.reordered > 0,
+        es.counts.injected.delayed > 0 && es.counts.injected.reordered > 0,
         "{es:?}"
     );
-    assert!(es.late_frames > 0, "{es:?}");
+    assert!(es.counts.late_frames > 0, "{es:?}");
     assert!(hs.stale > 0, "{hs:?}");
 }
 

@@ -71,14 +71,14 @@ fn emulator_talks_only_to_the_host_that_said_hello() {
         .scale()
         .to_counts(&(a.scale().to_rad(&fb.encoders) + Joints::new(0.02, 0.0, 0.0)))
         .unwrap();
-    let foreign_before = emu.status().foreign_frames;
+    let foreign_before = emu.status().counts.foreign_frames;
     for _ in 0..5 {
         b.send_to(&a.command(&fb, Mode::Setpoint, far), emu.addr())
             .unwrap();
     }
     let fb2 = a.answer(5, |_| setpoint_of(Mode::Hold, [0; 3]));
     assert_ne!(fb2.setpoint, far);
-    assert!(emu.status().foreign_frames >= foreign_before + 5);
+    assert!(emu.status().counts.foreign_frames >= foreign_before + 5);
     // After a bye, another host may say hello.
     a.send(
         &Frame::Bye(protocol::Bye {
@@ -90,6 +90,6 @@ fn emulator_talks_only_to_the_host_that_said_hello() {
     assert!(ended);
     let c = Raw::hello(emu.addr());
     assert_ne!(c.cfg.session, 0);
-    let (s, _) = emu.wait_for(Duration::from_secs(1), |s| s.sessions == 2);
-    assert_eq!(s.sessions, 2);
+    let (s, _) = emu.wait_for(Duration::from_secs(1), |s| s.counts.sessions == 2);
+    assert_eq!(s.counts.sessions, 2);
 }
