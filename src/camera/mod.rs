@@ -39,11 +39,11 @@
 //! Randomness: every noise draw comes from the RNG passed in.
 //!
 //! Files: `config` (the configuration), `pinhole` ([`PinholeCamera`]), `stereo`
-//! ([`StereoCameras`]: calibration, projection, visibility), `observe` (the region render and
-//! the full frame), `render` (spots and noise), `occlusion` (ray casts against the arm),
-//! `detect` (the paper's [`Detector`]), `frame` ([`Frame`], PNG export), `disturbance`
-//! ([`Disturbances`] and their setters), `reflex` ([`Reflex`]), `snapshot` ([`Snapshot`]),
-//! `error` ([`CameraError`]).
+//! ([`StereoCameras`]: calibration, projection, visibility, the disturbances' setters),
+//! `observe` (the region render and the full frame), `render` (spots and noise), `occlusion`
+//! (ray casts against the arm), `detect` (the paper's [`Detector`]), `frame` ([`Frame`], PNG
+//! export), `disturbance` ([`Disturbances`] and their checks), `reflex` ([`Reflex`]), `snapshot`
+//! ([`Snapshot`]), `error` ([`CameraError`]).
 
 mod config;
 mod detect;

@@ -1,13 +1,18 @@
 //! The stereo camera rig: the two cameras' nominal calibration and their actual (drifted) poses,
-//! the detector, exact projections and the lamp's visibility past the arm.
+//! the detector, exact projections, the lamp's visibility past the arm, and the methods that
+//! change the run-time [`Disturbances`].
 
 use super::disturbance::Disturbances;
+use super::error::CameraError;
 use super::occlusion::{PosedShape, first_hit, posed_shapes};
 use super::render::Spot;
-use super::{Detector, NUM_CAMERAS, NotVisibleCause, PinholeCamera, StereoConfig};
+use super::{
+    DEFAULT_REFLEX_SIGMA_PX, Detector, NUM_CAMERAS, NotVisibleCause, PinholeCamera, Reflex,
+    StereoConfig,
+};
 use crate::robot::{ArmModel, Joints, LAMP_LINK, LINK_NAMES};
 use crate::validate::ConfigError;
-use nalgebra::{Point3, Vector2, Vector4};
+use nalgebra::{Isometry3, Point3, Vector2, Vector4};
 
 /// The stereo camera rig: nominal calibration, drifted (actual) cameras, renderer and detector.
 #[derive(Debug, Clone)]
@@ -141,5 +146,107 @@ impl StereoCameras {
     ) -> Result<Vector2<f64>, NotVisibleCause> {
         let poses = model.link_poses(joints);
         self.visible_with(k, &posed_shapes(model, &poses), lamp)
+    }
+}
+
+/// `k` must name one of the cameras.
+fn camera_index(k: usize) -> Result<(), CameraError> {
+    if k >= NUM_CAMERAS {
+        return Err(CameraError::NoCamera { camera: k });
+    }
+    Ok(())
+}
+
+impl StereoCameras {
+    /// The current disturbances.
+    pub fn disturbances(&self) -> &Disturbances {
+        &self.disturbances
+    }
+
+    /// Replace all disturbances at once (e.g. when resuming an experiment).
+    pub fn set_disturbances(&mut self, d: Disturbances) -> Result<(), CameraError> {
+        d.validate().map_err(CameraError::Disturbance)?;
+        self.disturbances = d;
+        self.update_actual();
+        Ok(())
+    }
+
+    /// Back to the configuration: configured noise, no reflexes, no dimming, no drift.
+    pub fn reset_disturbances(&mut self) {
+        self.disturbances = Disturbances::neutral(&self.config);
+        self.update_actual();
+    }
+
+    fn update_actual(&mut self) {
+        for k in 0..NUM_CAMERAS {
+            self.actual[k] = self.nominal[k].drifted(
+                &self.disturbances.pose_offsets[k],
+                self.disturbances.focal_scales[k],
+            );
+        }
+    }
+
+    fn try_change(&mut self, f: impl FnOnce(&mut Disturbances)) -> Result<(), CameraError> {
+        let mut d = self.disturbances.clone();
+        f(&mut d);
+        self.set_disturbances(d)
+    }
+
+    /// Sensor noise standard deviation (gray levels, in [0, 100]).
+    pub fn set_noise_sigma(&mut self, sigma: f64) -> Result<(), CameraError> {
+        self.try_change(|d| d.noise_sigma = sigma)
+    }
+
+    /// Add a spurious reflex of [`DEFAULT_REFLEX_SIGMA_PX`] to camera `k` at image position
+    /// `position` with peak `intensity` (gray levels above background).
+    pub fn add_reflex(
+        &mut self,
+        k: usize,
+        position: Vector2<f64>,
+        intensity: f64,
+    ) -> Result<(), CameraError> {
+        self.add_reflex_spot(
+            k,
+            Reflex {
+                position: [position.x, position.y],
+                intensity,
+                sigma_px: DEFAULT_REFLEX_SIGMA_PX,
+            },
+        )
+    }
+
+    /// Add a spurious reflex of any width to camera `k`.
+    pub fn add_reflex_spot(&mut self, k: usize, reflex: Reflex) -> Result<(), CameraError> {
+        camera_index(k)?;
+        self.try_change(|d| d.reflexes[k].push(reflex))
+    }
+
+    /// Remove all reflexes from both cameras.
+    pub fn clear_reflexes(&mut self) {
+        for r in &mut self.disturbances.reflexes {
+            r.clear();
+        }
+    }
+
+    /// Scale the lamp's radiance (1 = nominal, in [0, 10]).
+    pub fn set_lamp_dimming(&mut self, factor: f64) -> Result<(), CameraError> {
+        self.try_change(|d| d.lamp_dimming = factor)
+    }
+
+    /// Drift camera `k`'s pose by `offset` in its own frame (x right, y down, z forward):
+    /// actual camera-to-world = nominal camera-to-world * offset. Replaces any earlier offset.
+    pub fn set_camera_pose_offset(
+        &mut self,
+        k: usize,
+        offset: Isometry3<f64>,
+    ) -> Result<(), CameraError> {
+        camera_index(k)?;
+        self.try_change(|d| d.pose_offsets[k] = offset)
+    }
+
+    /// Drift camera `k`'s focal lengths by a factor (1 = nominal, in [0.1, 10]).
+    pub fn set_focal_scale(&mut self, k: usize, factor: f64) -> Result<(), CameraError> {
+        camera_index(k)?;
+        self.try_change(|d| d.focal_scales[k] = factor)
     }
 }
