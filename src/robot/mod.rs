@@ -8,11 +8,12 @@
 //!
 //! SI units throughout: metres, radians.
 //!
-//! Files: `pose` (joint angles, link and joint names, the rest pose), `model` ([`ArmModel`]),
-//! `urdf` (reading it from a URDF), `kinematics` (forward kinematics, its inverse for positions,
-//! the DH reference), `limits` ([`MotionLimits`], [`ArmModel::check_limits`]), `shape` (collision
-//! primitives), `geometry` (segment elongations), `error` ([`RobotError`]), and the setpoint
-//! generator [`trajectory`].
+//! Files: `pose` (joint angles, link and joint names, the rest pose), `model` ([`ArmModel`], and
+//! [`ArmModel::change_segment`]), `urdf` (reading it from a URDF), `kinematics` (forward
+//! kinematics, its inverse for positions, the DH reference), `limits` ([`MotionLimits`],
+//! [`ArmModel::check_limits`]), `shape` (collision primitives), `geometry` (segment elongations:
+//! [`Segment`], [`GeometryChange`]), `error` ([`RobotError`]), and the setpoint generator
+//! [`trajectory`].
 
 mod error;
 mod geometry;
