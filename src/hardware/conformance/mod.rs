@@ -8,6 +8,7 @@
 //! move inside the user's joint box at reduced speed, and setpoints beyond a limit that the
 //! controller must refuse.
 //!
+//! - `options`: what to run ([`ConformanceOptions`], the motion box [`MotionBox`]).
 //! - `probe`: the suite's protocol client.
 //! - `checks`, `drops`, `faults`, `motion`: the checks (handshake, timing, session; receiver
 //!   drop rules; faults and silence; motion and limits).
@@ -18,34 +19,14 @@ mod checks;
 mod drops;
 mod faults;
 mod motion;
+mod options;
 mod probe;
 mod report;
 mod suite;
 
+pub use options::{ConformanceOptions, MotionBox};
 pub use report::{CheckOutcome, ConformanceReport, Verdict};
 pub use suite::run;
 
-use std::net::SocketAddr;
-
 /// One check: its id in the table, what it checks, and the function that runs it.
 type Entry = (&'static str, &'static str, probe::Check);
-
-/// The joint box and speed of the motion checks (`--allow-motion`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MotionBox {
-    /// Lower and upper joint angles (rad) the arm may move within.
-    pub lo: [f64; 3],
-    pub hi: [f64; 3],
-    /// Joint speed (rad/s) of the move, at most the controller's step limit allows.
-    pub speed: f64,
-}
-
-/// What to run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ConformanceOptions {
-    pub controller: SocketAddr,
-    /// Local address to bind (port 0: any).
-    pub bind: SocketAddr,
-    /// Motion checks inside this box; `None`: no motion at all.
-    pub motion: Option<MotionBox>,
-}
