@@ -81,12 +81,6 @@ fn malformed_scenarios_give_one_clear_error_and_exit_code_2() {
             "[learner]\non_rejected = \"retry\"\n",
             "on_rejected: unknown variant `retry`",
         ),
-        (
-            // 4e9 units need about 3 TB: refused before anything is allocated or written.
-            "too_large",
-            "rig = \"kinematic\"\n[learner]\nunits = 4000000000\n",
-            "too_large.toml:3:1: learner.units: too large for this machine: a run needs about",
-        ),
     ];
     for (name, text, expect) in cases {
         let p = dir.join(format!("{name}.toml"));
@@ -128,6 +122,66 @@ fn malformed_scenarios_give_one_clear_error_and_exit_code_2() {
         .unwrap();
     assert_eq!(missing.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/x.toml: cannot read"));
+}
+
+#[test]
+fn a_scenario_too_large_for_the_machine_is_valid_and_refused_by_run() {
+    // 4e9 units need about 3 TB, more than any machine these tests run on. The file is valid
+    // wherever it is read (`check` says so, exit 0, with the estimate and a warning for this
+    // machine); `run` refuses it on this machine before anything is written, naming the key.
+    let dir = tmp("too-large");
+    let p = dir.join("too_large.toml");
+    std::fs::write(&p, "rig = \"kinematic\"\n[learner]\nunits = 4000000000\n").unwrap();
+    assert!(Scenario::load(&p).is_ok(), "parsing reads no machine");
+    let check = bin().arg("check").arg(&p).output().unwrap();
+    let err = String::from_utf8_lossy(&check.stderr);
+    assert_eq!(check.status.code(), Some(0), "check: {err}");
+    assert!(
+        err.contains("memory: a run needs about 2980.3 GiB (2980.2 GiB of it for `learner.units`)"),
+        "check: {err}"
+    );
+    assert!(err.contains("of physical memory"), "check: {err}");
+    let warning: Vec<&str> = err.lines().filter(|l| l.starts_with("warning")).collect();
+    assert_eq!(warning.len(), 1, "check: {err}");
+    assert!(
+        warning[0].contains("too_large.toml:3:1: learner.units: too large for this machine"),
+        "check: {err}"
+    );
+    assert!(
+        String::from_utf8_lossy(&check.stdout).contains("units = 4000000000"),
+        "check prints the scenario"
+    );
+    let o = dir.join("o");
+    let run = bin()
+        .arg("run")
+        .arg(&p)
+        .arg("--out")
+        .arg(&o)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "run: {err}");
+    assert!(
+        err.starts_with("error: ")
+            && err.contains(
+                "too_large.toml:3:1: learner.units: too large for this machine: a run needs \
+                 about 2980.3 GiB"
+            ),
+        "run: {err}"
+    );
+    assert!(!err.contains("panicked"), "run: {err}");
+    assert!(
+        !o.exists(),
+        "run: nothing is written for a run that does not fit"
+    );
+    // A scenario that fits: `check` says so, without a warning.
+    let small = dir.join("small.toml");
+    std::fs::write(&small, "rig = \"kinematic\"\n[learner]\nunits = 20\n").unwrap();
+    let check = bin().arg("check").arg(&small).output().unwrap();
+    let err = String::from_utf8_lossy(&check.stderr);
+    assert_eq!(check.status.code(), Some(0), "check: {err}");
+    assert!(err.contains("memory: a run needs about"), "check: {err}");
+    assert!(!err.contains("warning"), "check: {err}");
 }
 
 #[test]

@@ -1,6 +1,13 @@
 //! What a run of a scenario needs of the machine, estimated before anything is allocated, so
 //! that a size the machine cannot hold (`units = 100000000`) is refused up front with the
 //! estimate instead of being discovered by the allocator after minutes.
+//!
+//! Whether a machine holds a run is not a property of the scenario file: reading and checking
+//! a file ([`Scenario::load`], `visuomotor check`) never refuses a size, so that a file valid on
+//! a login node is valid on the compute node. The run asks, on the machine that runs it:
+//! [`Scenario::check_memory`] with [`physical_memory`] (`visuomotor run` before anything is
+//! written, each Slurm task on its node, the library's run); `visuomotor check` prints the
+//! estimate and a warning when this machine would refuse it.
 
 use super::spec::Scenario;
 use crate::learn::LearnerConfig;
@@ -40,6 +47,16 @@ impl MemoryEstimate {
             .fold(0u64, |acc, (_, b)| acc.saturating_add(*b))
     }
 
+    /// `about 74.6 GiB (74.5 GiB of it for `learner.units`)`: the total and its largest part.
+    pub fn describe(&self) -> String {
+        let (key, bytes) = self.largest();
+        format!(
+            "about {} ({} of it for `{key}`)",
+            gib(self.total()),
+            gib(bytes)
+        )
+    }
+
     /// The key of the largest part, and its bytes.
     pub fn largest(&self) -> (&str, u64) {
         self.parts
@@ -56,7 +73,8 @@ pub fn gib(bytes: u64) -> String {
 }
 
 /// The machine's physical memory (bytes), from `/proc/meminfo` (`None` where there is none:
-/// then nothing is refused).
+/// then nothing is refused). Only what runs a scenario asks (see the module's head): reading
+/// one never does.
 pub fn physical_memory() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;

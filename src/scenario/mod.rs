@@ -16,7 +16,8 @@
 //!   seeds).
 //! - [`SweepPlan`] (`plan.rs`): the points of a sweep, their order and labels,
 //!   [`Scenario::expand`], `sweep-plan.json`.
-//! - [`MemoryEstimate`] (`budget.rs`): what a run needs of the machine, checked on reading.
+//! - [`MemoryEstimate`] (`budget.rs`): what a run needs of the machine, and whether this machine
+//!   holds it (asked by the run, never on reading a file).
 //! - [`ScenarioError`] (`error.rs`): what is wrong, where.
 //! - [`key_location`] (`span.rs`): where a dotted key is written in the file.
 

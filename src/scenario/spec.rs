@@ -125,9 +125,8 @@ impl Scenario {
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "scenario".into());
         }
-        // A size the machine cannot hold is refused here, before anything is allocated.
+        // Whether this machine holds the run is the run's question (budget.rs), not the file's.
         s.validate()
-            .and_then(|()| s.check_memory(1, super::budget::physical_memory()))
             .map_err(|e| ScenarioError::at_key(path, text, e))?;
         // `[learner] from` is relative to the scenario's folder.
         if let Some(from) = &s.learner.from

@@ -1,4 +1,6 @@
-//! `visuomotor check`: validate a scenario file and print it with every default filled in.
+//! `visuomotor check`: validate a scenario file and print it with every default filled in; then
+//! say what a run needs of the memory and whether this machine holds it (a warning if not: the
+//! file is valid either way, exit 0; `run` refuses it on a machine that cannot hold it).
 
 use anyhow::Result;
 use std::path::PathBuf;
@@ -19,5 +21,10 @@ pub fn run(args: CheckArgs) -> Result<()> {
         runs.len(),
         if runs.len() == 1 { "" } else { "s" }
     );
+    let memory = crate::memory::report(&args.scenario, &runs);
+    eprintln!("{}", memory.line);
+    if let Some(e) = memory.refusal {
+        eprintln!("warning: {e} (`visuomotor run` refuses it on this machine)");
+    }
     Ok(())
 }

@@ -14,6 +14,7 @@ mod emulate_controller;
 mod figures;
 mod interrupt;
 mod joints;
+mod memory;
 mod pose;
 mod progress;
 mod recording;
@@ -47,7 +48,8 @@ enum Command {
     Collect(collect::CollectArgs),
     /// Run the figure scenarios and write the paper's figures (PNG, SVG) and report.md.
     Figures(figures::FiguresArgs),
-    /// Validate a scenario file and print it with every default filled in.
+    /// Validate a scenario file and print it with every default filled in; say what a run
+    /// needs of the memory, with a warning if this machine cannot hold it.
     Check(check::CheckArgs),
     /// Move the arm from its rest pose to joint angles (degrees) and print the result as JSON.
     Pose(pose::PoseArgs),

@@ -293,8 +293,7 @@ fn load_scenario(path: &Path, seed: Option<u64>, trials: Option<usize>) -> Resul
 /// Refuse, before anything is written, a plan of runs that this machine cannot hold: the runs
 /// of a sweep go in parallel (one per core), so each must fit that many times (or `at_once`).
 fn check_fits(path: &Path, runs: &[(String, Scenario)], at_once: Option<usize>) -> Result<()> {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let at_once = at_once.unwrap_or(cores.min(runs.len()));
+    let at_once = at_once.unwrap_or_else(|| crate::memory::at_once(runs.len()));
     let physical = scenario::physical_memory();
     for (_, run) in runs {
         if let Err(e) = run.resolved().check_memory(at_once, physical) {
