@@ -7,7 +7,11 @@ use thiserror::Error;
 /// Every variant names the offending field, so that a scenario author can find it. No method of
 /// this module ever produces a NaN or an infinity: such values are rejected with
 /// [`LearnError::NonFinite`] before they can touch the network.
+///
+/// Non-exhaustive: a learner written outside the crate returns these too, and a new way to
+/// fail must not break a `match` written today outside the crate, which needs a `_` arm.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum LearnError {
     /// An input (target, observed position, commanded angles) contains a NaN or an infinity.
     #[error("{field} contains a non-finite value ({value}); every coordinate must be finite")]

@@ -4,7 +4,12 @@
 use crate::safety::{Rejection, Violation};
 
 /// Why a move did not happen or did not finish. A real controller can fail in all these ways.
+///
+/// Non-exhaustive: a rig of tomorrow may fail in a new way without breaking a `match` written
+/// today outside the crate, which needs a `_` arm (a backend's own error goes into
+/// [`RigError::Backend`] in any case).
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RigError {
     /// The safety check refused the motion; nothing moved.
     #[error("motion rejected: {0}")]
