@@ -177,7 +177,7 @@ fn the_checker_follows_re_exports_super_super_and_nested_module_folders() {
                 "src/x/trial.rs",
                 "pub enum Status { A }\nfn g() { super::go(); }\n",
             ),
-            // y -> x by a serde attribute's path, x -> y by a glob.
+            // y -> x by a path in a serde attribute (no arrow back: no circle at the top).
             (
                 "src/y.rs",
                 "#[derive(serde::Serialize)]\nstruct S { #[serde(with = \"crate::x::Status\")] s: u8 }\n",
