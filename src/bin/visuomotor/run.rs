@@ -245,8 +245,7 @@ fn check_fits(
     runs: &[(String, ResolvedScenario)],
     at_once: Option<usize>,
 ) -> Result<()> {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let at_once = at_once.unwrap_or(cores.min(runs.len()));
+    let at_once = at_once.unwrap_or_else(|| crate::memory::at_once(runs.len()));
     let physical = scenario::physical_memory();
     for (_, run) in runs {
         if let Err(e) = run.check_memory(at_once, physical) {

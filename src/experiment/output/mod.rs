@@ -21,8 +21,8 @@ mod writer;
 
 pub use averages::{ALPHA, Averages};
 pub use provenance::{
-    PROVENANCE_SCHEMA_VERSION, Provenance, Resumption, SUMMARY_SCHEMA_VERSION,
-    TRIALS_SCHEMA_VERSION, utc_now,
+    CHECKPOINT_SCHEMA_VERSION, PROVENANCE_SCHEMA_VERSION, Provenance, Resumption,
+    SUMMARY_SCHEMA_VERSION, TRIALS_SCHEMA_VERSION, utc_now,
 };
 pub use record::{Executed, MovePose, Stage, TrialRecord, TrialStatus, move_key, move_keys};
 pub use summary::{

@@ -15,6 +15,10 @@ pub const SUMMARY_SCHEMA_VERSION: u32 = 2;
 /// Schema version of `provenance.json`.
 pub const PROVENANCE_SCHEMA_VERSION: u32 = 1;
 
+/// Schema version of `checkpoint.json` (`experiment::Checkpoint`), which this build writes and
+/// reads. Here with the other files' versions, which `provenance.json` lists.
+pub const CHECKPOINT_SCHEMA_VERSION: u32 = 1;
+
 /// `provenance.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Provenance {
@@ -75,10 +79,7 @@ impl Provenance {
             ("summary.json", SUMMARY_SCHEMA_VERSION),
             ("learner_state.json", crate::learn::STATE_FORMAT_VERSION),
             ("provenance.json", PROVENANCE_SCHEMA_VERSION),
-            (
-                "checkpoint.json",
-                crate::experiment::CHECKPOINT_SCHEMA_VERSION,
-            ),
+            ("checkpoint.json", CHECKPOINT_SCHEMA_VERSION),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))

@@ -16,7 +16,7 @@
 //! | `policy` | the state of a policy that is not one of the crate's learners ([`crate::experiment::Policy::save_state`], its own JSON), absent or null if it keeps none |
 //! | `sampler` | the target stream (ChaCha8 state) and the sampler's counters |
 //! | `camera_rng` | the camera noise stream (ChaCha8 state) |
-//! | `rig` | the rig's state ([`crate::sim::RigState`]: kinematic: joint angles, time in moves; rapier: also the servo state and the multibody's coordinates and velocities), null for the real arm |
+//! | `rig` | the rig's state ([`crate::rig::RigState`]: kinematic: joint angles, time in moves; rapier: also the servo state and the multibody's coordinates and velocities), null for the real arm |
 //! | `geometry` | the segment changes applied so far, in order (segment, metres as `f64` bits) |
 //! | `averages` | the moving averages, counts and per-step errors ([`AveragesState`]) |
 //! | `fired` | which of the scenario's events have fired (segment changes happen once) |
@@ -33,16 +33,15 @@
 use crate::experiment::error::ExperimentError;
 use crate::experiment::output::Averages;
 use crate::learn::LearnerState;
+use crate::rig::RigState;
 use crate::robot::Segment;
 use crate::safety::SamplerStream;
-use crate::sim::RigState;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// The schema version of `checkpoint.json` this build writes and reads.
-pub const CHECKPOINT_SCHEMA_VERSION: u32 = 1;
+pub use crate::experiment::output::CHECKPOINT_SCHEMA_VERSION;
 
 /// The checkpoint's file in a run's folder.
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
