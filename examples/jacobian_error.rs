@@ -14,8 +14,8 @@ use visuomotor::robot::ArmModel;
 use visuomotor::stats::{Rule, quantile};
 fn main() {
     let path = std::env::args().nth(1).unwrap();
-    let state: learn::LearnerState =
-        serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    // from_json reads every schema version (older ones wrote some floats as strings).
+    let state = learn::LearnerState::from_json(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let net = learn::from_state(state).unwrap();
     let model = ArmModel::puma562().unwrap();
     let cams = StereoCameras::new(StereoConfig::default()).unwrap();

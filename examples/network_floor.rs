@@ -134,8 +134,10 @@ fn stats(v: &mut [f64]) -> String {
 fn main() -> Result<()> {
     let a = args()?;
     let state_path = a.dir.join("learner_state.json");
-    let mut state: LearnerState = serde_json::from_slice(
-        &std::fs::read(&state_path).with_context(|| format!("{}", state_path.display()))?,
+    // from_json reads every schema version (older ones wrote some floats as strings).
+    let mut state = LearnerState::from_json(
+        &std::fs::read_to_string(&state_path)
+            .with_context(|| format!("{}", state_path.display()))?,
     )
     .with_context(|| format!("{}", state_path.display()))?;
     let scenario =

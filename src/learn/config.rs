@@ -3,7 +3,7 @@
 use super::init::InitRanges;
 use super::limits::{INPUT_LIMIT, MIN_DV_FLOOR};
 use super::schedule::Schedule;
-use super::{LearnError, StepParams, exact};
+use super::{LearnError, StepParams, legacy};
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -98,12 +98,12 @@ pub struct NeuralGasConfig {
     /// Floor on `‖Δv_01‖` (pixels) below which the Widrow-Hoff update (9) of the Jacobians is
     /// skipped, because the fine move changed nothing the camera can resolve; (3) and (10) are
     /// still applied. Default 0.5 pixel, the lamp detector's quantisation step (section III-B).
-    #[serde(with = "exact")]
+    #[serde(deserialize_with = "legacy::f64")]
     pub min_dv_px: f64,
     /// Truncation of the neighbourhood: ranks whose weight `g`, `g'` or `g_mix` is below
     /// `cutoff` (relative to the winner's weight 1) are skipped. Default 1e-6; 0 disables
     /// truncation. The tests bound the deviation from the untruncated algorithm.
-    #[serde(with = "exact")]
+    #[serde(deserialize_with = "legacy::f64")]
     pub cutoff: f64,
 }
 
@@ -210,11 +210,11 @@ pub struct ExtendedSomConfig {
     /// Initial values of the units.
     pub init: InitRanges,
     /// Floor on `‖Δv_01‖` (pixels), as [`NeuralGasConfig::min_dv_px`]. Default 0.5.
-    #[serde(with = "exact")]
+    #[serde(deserialize_with = "legacy::f64")]
     pub min_dv_px: f64,
     /// Truncation of the neighbourhood: lattice sites whose `h`, `h'` or `h_mix` is below
     /// `cutoff` are skipped. Default 1e-6; 0 disables truncation.
-    #[serde(with = "exact")]
+    #[serde(deserialize_with = "legacy::f64")]
     pub cutoff: f64,
 }
 

@@ -2,7 +2,7 @@
 //! come from.
 
 use super::limits::{ARC_MINUTE, INPUT_LIMIT};
-use super::{LearnError, exact};
+use super::{LearnError, legacy};
 use serde::{Deserialize, Serialize};
 
 /// Library fallback for [`InitRanges::input_min`] / [`InitRanges::input_max`] when neither a
@@ -30,23 +30,35 @@ pub const FALLBACK_OUTPUT_BOX: ([f64; 3], [f64; 3]) = (
 pub struct InitRanges {
     /// Lower corner of the box in which the reference vectors `w` start (pixels). Default in a
     /// scenario: `[0, 0, 0, 0]`.
-    #[serde(with = "exact::option_array", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        deserialize_with = "legacy::option_array",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub input_min: Option<[f64; 4]>,
     /// Upper corner of that box (pixels). Default in a scenario: the two cameras' image sizes,
     /// `[width0, height0, width1, height1]`.
-    #[serde(with = "exact::option_array", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        deserialize_with = "legacy::option_array",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub input_max: Option<[f64; 4]>,
     /// Lower corner of the box in which the outputs `θ` start (rad). Default in a scenario: the
     /// lower ends of `sampler.joint_ranges`.
-    #[serde(with = "exact::option_array", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        deserialize_with = "legacy::option_array",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub output_min: Option<[f64; 3]>,
     /// Upper corner of that box (rad). Default in a scenario: the upper ends of
     /// `sampler.joint_ranges`.
-    #[serde(with = "exact::option_array", skip_serializing_if = "Option::is_none")]
+    #[serde(
+        deserialize_with = "legacy::option_array",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub output_max: Option<[f64; 3]>,
     /// Every element of every `A` starts uniform in `[-jacobian, +jacobian]` (rad/pixel).
     /// Default `2.7'`/pixel `= 7.853981633974483e-4` rad/pixel, as in the paper.
-    #[serde(with = "exact")]
+    #[serde(deserialize_with = "legacy::f64")]
     pub jacobian: f64,
 }
 

@@ -1,7 +1,7 @@
 //! Parameter schedules, section IV-A-1: `p(t) = p_i (p_f / p_i)^(t / t_max)`.
 
 use super::LearnError;
-use super::exact;
+use super::legacy;
 use serde::{Deserialize, Serialize};
 
 /// The exponential schedule of section IV-A-1 for one parameter (a learning rate or a width):
@@ -20,10 +20,10 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct Schedule {
     /// `p_i`, the value at `t = 0`.
-    #[serde(with = "exact")]
+    #[serde(deserialize_with = "legacy::f64")]
     pub initial: f64,
     /// `p_f`, the value reached at `t = T` and held after.
-    #[serde(rename = "final", with = "exact")]
+    #[serde(rename = "final", deserialize_with = "legacy::f64")]
     pub r#final: f64,
     /// `T`: the step at which `p_f` is reached; `None` means the learner's `t_max`.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -36,13 +36,13 @@ fn a_run_folder_names_its_build_command_host_and_times() {
     );
     assert!(start.ends_with('Z') && end >= start, "{start} .. {end}");
     assert_eq!(p["schemas"]["trials.csv"], 2);
-    assert_eq!(p["schemas"]["learner_state.json"], 2);
+    assert_eq!(p["schemas"]["learner_state.json"], 3);
     // Every file carries its version.
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["schema_version"], 2);
     let state = std::fs::read_to_string(out.join("learner_state.json")).unwrap();
-    assert!(state.starts_with(r#"{"schema_version":2,"#));
+    assert!(state.starts_with(r#"{"schema_version":3,"#));
     let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
     assert!(trials.lines().next().unwrap().ends_with(",schema_version"));
     assert!(trials.lines().skip(1).all(|l| l.ends_with(",2")));
@@ -81,7 +81,7 @@ fn readers_refuse_an_unknown_schema_version_naming_the_file() {
     );
     edit(
         "learner_state.json",
-        "\"schema_version\":2",
+        "\"schema_version\":3",
         "\"schema_version\":999",
     );
     let text = std::fs::read_to_string(out.join("learner_state.json")).unwrap();

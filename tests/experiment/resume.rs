@@ -408,7 +408,7 @@ fn a_bad_or_missing_checkpoint_or_an_unknown_schema_is_one_clear_error_and_exit_
     std::fs::write(
         &cp_path,
         good.replacen(
-            "\"learner\":{\"schema_version\":2,",
+            "\"learner\":{\"schema_version\":3,",
             "\"learner\":{\"schema_version\":999,",
             1,
         ),
@@ -430,7 +430,7 @@ fn a_bad_or_missing_checkpoint_or_an_unknown_schema_is_one_clear_error_and_exit_
     let state = std::fs::read_to_string(out.join("learner_state.json")).unwrap();
     std::fs::write(
         dir.join("v999.json"),
-        state.replacen("\"schema_version\":2", "\"schema_version\":999", 1),
+        state.replacen("\"schema_version\":3", "\"schema_version\":999", 1),
     )
     .unwrap();
     let p2 = dir.join("from.toml");

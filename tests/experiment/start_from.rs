@@ -51,7 +51,7 @@ fn a_saved_network_that_does_not_fit_is_one_clear_error() {
     let text = std::fs::read_to_string(first.join("learner_state.json")).unwrap();
     std::fs::write(
         dir.join("v999.json"),
-        text.replacen("\"schema_version\":2", "\"schema_version\":999", 1),
+        text.replacen("\"schema_version\":3", "\"schema_version\":999", 1),
     )
     .unwrap();
     let cases = [

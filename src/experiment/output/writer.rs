@@ -256,13 +256,23 @@ impl ResultsWriter {
     }
 
     /// Save the learner's whole state (`learner_state.json`, the learn module's versioned format).
+    /// A state with a non-finite value (a learner that broke its contract) is an error naming
+    /// the value: JSON has no number for it.
     pub fn learner_state(&mut self, net: &dyn Learner) -> Result<(), ExperimentError> {
         let file = self.dir.join("learner_state.json");
-        let json =
-            serde_json::to_vec(&net.save_state()).map_err(|source| ExperimentError::Json {
-                path: file.clone(),
-                source,
-            })?;
+        let json_error = |source| ExperimentError::Json {
+            path: file.clone(),
+            source,
+        };
+        let state = net.save_state();
+        if let Some((at, x)) = state.non_finite() {
+            return Err(json_error(
+                <serde_json::Error as serde::ser::Error>::custom(format!(
+                    "{at} = {x} is not finite, and JSON numbers are"
+                )),
+            ));
+        }
+        let json = serde_json::to_vec(&state).map_err(json_error)?;
         write_atomic(&file, &json).map_err(io_error(&file))
     }
 
