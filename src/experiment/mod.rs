@@ -22,6 +22,7 @@
 //! | `run.rs` | [`Run`] (the one way to start a run: a builder), [`RunResult`] |
 //! | `run/pass.rs` | one pass of a policy over the trials: events, evaluation, checkpoints, files |
 //! | `run/checkpoint.rs` | [`Checkpoint`]: `checkpoint.json`, what a run needs to go on bit-identically |
+//! | `run/checkpoint/v1.rs` | a `checkpoint.json` of schema version 1 (floats as bit patterns) turned into version 2 on reading |
 //! | `run/resume.rs` | [`scenario_of`], [`checkpoint_trial`]: what `--resume` reads of a run folder |
 //! | `trial.rs` | one trial: set-target mode, the first look, the coarse move, the fine moves, the learning step |
 //! | `policy.rs` | the [`Policy`] trait: the one extension point, what drives the arm ([`Truth`], [`FirstLook`], [`Next`], [`Learned`]) |

@@ -144,8 +144,10 @@ impl TargetSampler {
     }
 }
 
-/// A [`TargetSampler`]'s random stream and counters: all of its state but the configuration
-/// (whose floats serde_json would not read back bit-exactly; integers it does).
+/// A [`TargetSampler`]'s random stream and counters: all of its state but the configuration,
+/// which comes from the scenario (the checkpoint holds the scenario too, so the stream does not
+/// repeat it). In JSON (`checkpoint.json`'s `sampler`) only integers: the ChaCha8 `seed` (32
+/// bytes), `stream` and `word_pos`, and the counters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SamplerStream {

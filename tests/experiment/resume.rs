@@ -401,10 +401,10 @@ fn a_bad_or_missing_checkpoint_or_an_unknown_schema_is_one_clear_error_and_exit_
     // Another schema version of the checkpoint, and of the learner state inside it.
     std::fs::write(
         &cp_path,
-        good.replacen("\"schema_version\":1,", "\"schema_version\":999,", 1),
+        good.replacen("\"schema_version\":2,", "\"schema_version\":999,", 1),
     )
     .unwrap();
-    resume_err(&[&cp, "schema_version 999, this build reads version 1 only"]);
+    resume_err(&[&cp, "schema_version 999, this build reads versions 1 and 2"]);
     std::fs::write(
         &cp_path,
         good.replacen(

@@ -15,9 +15,11 @@ pub const SUMMARY_SCHEMA_VERSION: u32 = 2;
 /// Schema version of `provenance.json`.
 pub const PROVENANCE_SCHEMA_VERSION: u32 = 1;
 
-/// Schema version of `checkpoint.json` (`experiment::Checkpoint`), which this build writes and
-/// reads. Here with the other files' versions, which `provenance.json` lists.
-pub const CHECKPOINT_SCHEMA_VERSION: u32 = 1;
+/// Schema version of `checkpoint.json` (`experiment::Checkpoint`), which this build writes; it
+/// reads this one and version 1 (2: every float a plain JSON number, 1: bit patterns; see
+/// `experiment/run/checkpoint.rs`). Here with the other files' versions, which
+/// `provenance.json` lists.
+pub const CHECKPOINT_SCHEMA_VERSION: u32 = 2;
 
 /// `provenance.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

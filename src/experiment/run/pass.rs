@@ -205,7 +205,7 @@ impl<'a> RunState<'a> {
             )));
         }
         let mut model = ArmModel::puma562()?;
-        for (segment, delta) in cp.geometry() {
+        for &(segment, delta) in &cp.geometry {
             model.change_segment(segment, delta)?;
         }
         let mut rig = build_rig_with_model(scn, model)?;
@@ -238,7 +238,7 @@ impl<'a> RunState<'a> {
             rest: rest_pose(),
             averages: Averages::from(&cp.averages),
             fired: cp.fired.clone(),
-            segments: cp.geometry(),
+            segments: cp.geometry.clone(),
         })
     }
 
@@ -416,7 +416,7 @@ impl<'a> RunState<'a> {
                 .model()
                 .changes()
                 .iter()
-                .map(|c| (c.segment, c.delta.to_bits()))
+                .map(|c| (c.segment, c.delta))
                 .collect(),
             averages: AveragesState::from(&self.averages),
             fired: self.fired.clone(),
