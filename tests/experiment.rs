@@ -10,6 +10,8 @@ mod defaults;
 mod evaluation;
 #[path = "experiment/figures_seeds.rs"]
 mod figures_seeds;
+#[path = "experiment/floats.rs"]
+mod floats;
 #[path = "experiment/generalisation.rs"]
 mod generalisation;
 #[path = "experiment/own_policy.rs"]
