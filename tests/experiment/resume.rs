@@ -1,7 +1,7 @@
 //! Checkpoints and `visuomotor run --resume` (issue 16): an interrupted run goes on from its
 //! checkpoint and ends with the files of an uninterrupted run.
 
-use super::common::{self, bin, scenario_at};
+use crate::common::{self, bin, scenario_at};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};

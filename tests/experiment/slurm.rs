@@ -3,14 +3,14 @@
 //! PATH the Slurm tests say that they are skipped and pass, except under CI (`CI=true`), where
 //! they fail.
 
-use super::common::bin;
+use crate::common::bin;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 use visuomotor::scenario::{Scenario, SweepPlan};
 
 fn tmp(name: &str) -> PathBuf {
-    super::common::scratch("visuomotor-slurm", name)
+    crate::common::scratch("visuomotor-slurm", name)
 }
 
 /// 2 keys x 2 values x 2 seeds, 300 trials each on the kinematic arm: 8 points.
@@ -539,7 +539,7 @@ fn the_table_of_outcomes_in_memory_is_the_collected_one() {
         .iter()
         .zip(&runs)
         .map(|(pt, r)| {
-            let s = super::common::run(r, &dir.join("mem").join(&pt.label));
+            let s = crate::common::run(r, &dir.join("mem").join(&pt.label));
             (pt.label.clone(), s, None)
         })
         .collect();

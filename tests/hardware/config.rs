@@ -7,6 +7,7 @@ use visuomotor::hardware::HardwareConfig;
 
 #[test]
 fn configurations_name_the_bad_key() {
+    let _no_deadline = super::support::no_deadline();
     let e = toml::from_str::<HardwareConfig>("controler = \"127.0.0.1:1\"")
         .unwrap_err()
         .to_string();

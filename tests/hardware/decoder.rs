@@ -7,11 +7,13 @@ use visuomotor::hardware::protocol::{self, Command, Frame, Mode};
 
 #[test]
 fn crc32_standard_check_value() {
+    let _no_deadline = super::support::no_deadline();
     assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
 }
 
 #[test]
 fn frame_decoder_never_panics_and_random_bytes_never_decode_to_a_command() {
+    let _no_deadline = super::support::no_deadline();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let valid = Frame::Command(Command {
         session: 99,

@@ -3,9 +3,9 @@
 //! tick counter's wrap-around on both sides (point 8), and a refused command visible to the host
 //! (point 2).
 
+use super::raw::{Raw, setpoint_of};
+use super::support::{TICK, emulator};
 use crate::common::{connect, emu_config};
-use crate::raw::{Raw, setpoint_of};
-use crate::support::{TICK, emulator};
 use std::time::Duration;
 use visuomotor::emulator::{Emulator, EmulatorConfig, FaultConfig, Misbehaviour};
 use visuomotor::hardware::protocol::{FaultCode, Mode, Status, next_tick};

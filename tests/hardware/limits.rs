@@ -1,9 +1,9 @@
 //! Joint limits: a command beyond them is refused by the host (safety module and the controller's
 //! announced limits) and by the controller (joint and per-tick step limits).
 
+use super::raw::{Raw, setpoint_of};
+use super::support::TICK;
 use crate::common::{connect, emu_config};
-use crate::raw::{Raw, setpoint_of};
-use crate::support::TICK;
 use std::time::Duration;
 use visuomotor::emulator::{Emulator, EmulatorConfig, FaultConfig};
 use visuomotor::hardware::LinkError;

@@ -1,9 +1,9 @@
 //! Handshake and session: another protocol version is refused, and the emulator talks only to
 //! the host that said hello until it says bye.
 
+use super::raw::{Raw, setpoint_of};
+use super::support::emulator;
 use crate::common::connect;
-use crate::raw::{Raw, setpoint_of};
-use crate::support::emulator;
 use std::net::UdpSocket;
 use std::time::Duration;
 use visuomotor::emulator::FaultConfig;

@@ -1,9 +1,9 @@
 //! A side that falls silent: the controller holds and then latches a fault when the host stops
 //! answering, the host notices frozen feedback and a silent or missing controller.
 
+use super::raw::{Raw, setpoint_of};
+use super::support::emulator;
 use crate::common::{connect, connect_with};
-use crate::raw::{Raw, setpoint_of};
-use crate::support::emulator;
 use std::net::UdpSocket;
 use std::time::{Duration, Instant};
 use visuomotor::emulator::FaultConfig;

@@ -1,11 +1,15 @@
-//! Helpers of the hardware tests: the in-process emulator at 8 ms ticks, and random targets
-//! the safety zones accept.
+//! Helpers of the hardware tests: the in-process emulator at 8 ms ticks, random targets the
+//! safety zones accept, and the locks that decide which tests of this binary run beside which
+//! (see [`realtime`]).
 
-use crate::common::{checker, emu_config};
+use crate::common::{checker, emu_config, root};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
+use std::sync::{Mutex, MutexGuard, PoisonError, RwLock, RwLockReadGuard, RwLockWriteGuard};
 use visuomotor::emulator::{Emulator, EmulatorHandle, FaultConfig};
 use visuomotor::robot::{ArmModel, Joints, MotionLimits};
+
+// ---- the in-process emulator -------------------------------------------------------------------
 
 /// Tick period of the in-process emulators (s).
 pub const TICK: f64 = 0.008;
@@ -15,9 +19,11 @@ pub fn emulator(faults: FaultConfig) -> EmulatorHandle {
     Emulator::spawn(emu_config(TICK, faults)).expect("emulator")
 }
 
-/// Set-target poses of one posture family (elbow up, in front of the robot).
-/// A random target whose motion from `from` the default safety zones accept (the rigs would
-/// refuse the others before any motion).
+// ---- targets -----------------------------------------------------------------------------------
+
+/// A random set-target pose of one posture family (elbow up, in front of the robot) whose motion
+/// from `from` the default safety zones accept (the rigs would refuse the others before any
+/// motion).
 pub fn random_target(rng: &mut ChaCha8Rng, from: &Joints) -> Joints {
     let model = ArmModel::puma562().unwrap();
     let checker = checker();
@@ -36,12 +42,99 @@ pub fn random_target(rng: &mut ChaCha8Rng, from: &Joints) -> Joints {
     }
 }
 
-/// The emulator tests run one at a time: each runs an emulator and a host at 8 ms ticks, whose
-/// deadlines (5 late or lost ticks latch a fault) are real time. Seventeen of them at once on a
-/// 2-core machine starved each other's threads (in a clean-clone CI run, two tests saw "commands
-/// arrived late" / "lost" that they did not inject). Hold the guard for the whole test.
-pub fn realtime() -> std::sync::MutexGuard<'static, ()> {
-    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
-    // A test that failed while holding it poisons it; the next one still runs alone.
-    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+// ---- who runs beside whom ----------------------------------------------------------------------
+
+/// Held by every test of this binary: shared by all but the 20 ms jitter test ([`alone`]), which
+/// holds it exclusively.
+static BINARY: RwLock<()> = RwLock::new(());
+/// Held by each emulator test ([`realtime`]): one emulator at a time.
+static EMULATOR: Mutex<()> = Mutex::new(());
+
+/// What an emulator test holds for its whole length (see [`realtime`]).
+pub struct Realtime {
+    _emulator: MutexGuard<'static, ()>,
+    _binary: RwLockReadGuard<'static, ()>,
+}
+
+/// The guard of a test with real-time deadlines: one that runs an emulator and a host at 8 ms
+/// ticks (in this process or as a separate one), whose deadlines (5 late or lost ticks latch a
+/// fault) are real time. These tests run one at a time: seventeen of them at once on a 2-core
+/// machine starved each other's threads (in a clean-clone CI run, two tests saw "commands arrived
+/// late" / "lost" that they did not inject). They never run beside the CPU-heavy tests either:
+/// those are in the other test binary, tests/tests.rs (cargo runs test binaries one after
+/// another). Hold the guard for the whole test.
+///
+/// Every test of this binary holds one of [`realtime`], [`alone`] or [`no_deadline`] from its
+/// first line (`every_test_of_the_binary_holds_a_guard` checks it).
+pub fn realtime() -> Realtime {
+    // Always the shared lock first, then the emulator's: a test holding the emulator lock never
+    // waits for the shared one, so the jitter test waiting for the exclusive one cannot deadlock.
+    // A test that failed while holding a lock poisons it; the next one still runs as it should.
+    let binary = BINARY.read().unwrap_or_else(PoisonError::into_inner);
+    let emulator = EMULATOR.lock().unwrap_or_else(PoisonError::into_inner);
+    Realtime {
+        _emulator: emulator,
+        _binary: binary,
+    }
+}
+
+/// The guard of the 20 ms jitter test: nothing else of this binary runs beside it (neither an
+/// emulator test nor one without deadlines), so it has the machine as it had in a binary of its
+/// own.
+pub fn alone() -> RwLockWriteGuard<'static, ()> {
+    BINARY.write().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// The guard of a test of this binary without deadlines (no emulator): it runs beside the other
+/// tests, as it always did, but not beside the jitter test.
+pub fn no_deadline() -> RwLockReadGuard<'static, ()> {
+    BINARY.read().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Every `#[test]` under tests/hardware/ takes [`realtime`], [`alone`] or [`no_deadline`] in its
+/// first statement: one that takes none would run beside the jitter test, or (with an
+/// emulator) beside the other emulator tests.
+#[test]
+fn every_test_of_the_binary_holds_a_guard() {
+    let _guard = no_deadline();
+    let dir = root().join("tests/hardware");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "rs"))
+        .collect();
+    files.sort();
+    let (mut tests, mut missing) = (0, Vec::new());
+    for path in &files {
+        let text = std::fs::read_to_string(path).unwrap();
+        let mut lines = text.lines().map(str::trim);
+        while let Some(line) = lines.next() {
+            if line != "#[test]" {
+                continue;
+            }
+            tests += 1;
+            let name = lines.by_ref().find(|l| l.starts_with("fn ")).unwrap_or("?");
+            let first = lines
+                .by_ref()
+                .find(|l| !l.is_empty() && !l.starts_with("//"))
+                .unwrap_or("");
+            let guarded = first.starts_with("let _")
+                && ["realtime()", "alone()", "no_deadline()"]
+                    .iter()
+                    .any(|g| first.contains(g));
+            if !guarded {
+                missing.push(format!("{}: {name} begins with {first:?}", path.display()));
+            }
+        }
+    }
+    assert!(
+        tests >= 30,
+        "found only {tests} tests under {}",
+        dir.display()
+    );
+    assert!(
+        missing.is_empty(),
+        "tests without a guard:\n{}",
+        missing.join("\n")
+    );
 }

@@ -1,9 +1,9 @@
 //! The continuous motion check: the lever arms bound every point's displacement, and accepted
 //! paths keep the clearance between the checked poses.
 
+use super::oracle::Oracle;
+use super::support::random_command;
 use crate::common::checker;
-use crate::oracle::Oracle;
-use crate::support::random_command;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use visuomotor::robot::{ArmModel, Joints, Primitive, Segment, rest_pose};

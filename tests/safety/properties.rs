@@ -1,9 +1,9 @@
 //! Property tests: random commands, many deliberately bad, on the kinematic and the rapier arm
 //! execute no motion that enters a zone.
 
+use super::oracle::Oracle;
+use super::support::random_command;
 use crate::common::checker;
-use crate::oracle::Oracle;
-use crate::support::random_command;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use visuomotor::rig::{Rig, RigError, move_to};

@@ -1,9 +1,9 @@
 //! The zones: ordinary poses are clear, bad commands are rejected naming link and zone, and a
 //! rejection points at a pose where the named link is too close to the named zone.
 
+use super::oracle::Oracle;
+use super::support::random_command;
 use crate::common::{checker, deg};
-use crate::oracle::Oracle;
-use crate::support::random_command;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use visuomotor::rig::{Rig, RigError, move_to};

@@ -18,7 +18,7 @@
 //! # What it catches
 //!
 //! Each alteration below was made alone in `src/learn` (line numbers at commit e109a05), the
-//! tests of this module run (`cargo test --release --test regression reference_`) and the
+//! tests of this module run (`cargo test --release --test tests regression::reference`) and the
 //! alteration reverted; the unaltered library passes. "All 8" are the eight side-by-side tests
 //! (six synthetic, two PUMA); "tight 3" the three tight-cooperation ones. The message is the
 //! first failure of the synthetic collective case (the neural gas; the SOM for (15)), or of the

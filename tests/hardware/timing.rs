@@ -1,11 +1,9 @@
 //! The 20 ms cycle of the emulator and the host, with its jitter reported (median and 99th
-//! percentile). In a test binary of its own, so that it never shares the machine's cores with
-//! the other emulator tests (cargo runs test binaries one after another); the bounds are the
-//! ones it had in tests/hardware.rs.
+//! percentile). It holds `support::alone()`: nothing else of tests/realtime.rs runs beside it, so
+//! it has the machine's cores as it had in the test binary of its own it was in before (cargo
+//! runs test binaries one after another); the bounds are the ones it had there.
 
-mod common;
-
-use common::{connect, emu_config};
+use crate::common::{connect, emu_config};
 use std::time::{Duration, Instant};
 use visuomotor::emulator::{Emulator, FaultConfig};
 use visuomotor::hardware::protocol::FaultCode;
@@ -14,6 +12,7 @@ use visuomotor::robot::Joints;
 
 #[test]
 fn twenty_ms_cycle_jitter_is_reported() {
+    let _alone = super::support::alone();
     let emu = Emulator::spawn(emu_config(0.020, FaultConfig::default())).unwrap();
     let mut hw = connect(emu.addr()).unwrap();
     hw.clear_timing();

@@ -11,17 +11,15 @@
 //! * the paper's qualitative claims, as assertions with the bounds documented at each one.
 //!
 //! Regenerate the references after an intended change of learning behaviour with
-//! `VISUOMOTOR_REGENERATE=1 cargo test --release --test regression -- --nocapture` and commit
+//! `VISUOMOTOR_REGENERATE=1 cargo test --release --test tests regression:: -- --nocapture` and commit
 //! them with the reason; it prints, per reference and curve, the largest change and the values
 //! at trials 1000-4000 against the reference it replaces (name those claims in the commit).
 
-mod common;
 /// The differential test: a reference implementation of eqs. (2)-(21) side by side with the
 /// library's learners (issue 14).
-#[path = "regression/reference/mod.rs"]
 mod reference;
 
-use common::root;
+use crate::common::{self, root};
 use std::path::Path;
 use visuomotor::experiment::RunSummary;
 use visuomotor::report::Trials;

@@ -1,27 +1,17 @@
-//! The experiment loop, scenario files and the `run` / `check` commands.
+//! The experiment loop, scenario files and the `run` / `check` commands (a group of
+//! tests/tests.rs; one concern a file in `tests/experiment/`, the rest here).
 
-mod common;
-
-#[path = "experiment/clock.rs"]
 mod clock;
-#[path = "experiment/defaults.rs"]
 mod defaults;
-#[path = "experiment/evaluation.rs"]
 mod evaluation;
-#[path = "experiment/figures_seeds.rs"]
 mod figures_seeds;
-#[path = "experiment/generalisation.rs"]
 mod generalisation;
-#[path = "experiment/provenance.rs"]
 mod provenance;
-#[path = "experiment/resume.rs"]
 mod resume;
-#[path = "experiment/slurm.rs"]
 mod slurm;
-#[path = "experiment/start_from.rs"]
 mod start_from;
 
-use common::{bin, root, run, scenario};
+use crate::common::{self, bin, root, run, scenario};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -1,7 +1,6 @@
 //! The Rerun visualisation: a short run saved to an `.rrd`, read back with Rerun's own decoder.
 
-mod common;
-
+use crate::common;
 use rerun::log::{Chunk, LogMsg};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};

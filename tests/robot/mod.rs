@@ -1,9 +1,7 @@
 //! The arm: URDF loading, analytic kinematics against the rapier multibody and against the DH
 //! formula, servo settling, joint limits, geometry changes, and broken URDFs.
 
-mod common;
-
-use common::{bin, kinematic_arm, rapier_arm};
+use crate::common::{self, bin, kinematic_arm, rapier_arm};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use visuomotor::rig::{Rig, RigError, move_to};

@@ -9,9 +9,7 @@
 //! trials the per-trial errors stay within 15% + 0.5 mm of each other, and every trial has the
 //! same outcome.
 
-mod common;
-
-use common::{EmulatorProcess, run, scenario_at};
+use crate::common::{self, EmulatorProcess, run, scenario_at};
 use std::path::PathBuf;
 use visuomotor::report::Trials;
 
@@ -21,6 +19,7 @@ fn tmp(name: &str) -> PathBuf {
 
 #[test]
 fn learning_through_the_emulator_matches_the_direct_rapier_rig() {
+    let _realtime = super::support::realtime();
     let mut emu = EmulatorProcess::spawn(300);
     let addr = emu.addr;
 
@@ -66,6 +65,7 @@ fn learning_through_the_emulator_matches_the_direct_rapier_rig() {
 /// that never left its start.
 #[test]
 fn dry_run_moves_nothing() {
+    let _realtime = super::support::realtime();
     use std::io::BufRead;
     let mut emu = EmulatorProcess::spawn(60);
     let dir = common::scratch("visuomotor-hwexp", "dry");
@@ -104,6 +104,7 @@ fn dry_run_moves_nothing() {
 /// limits are problems, and the command fails; a simulated rig is refused.
 #[test]
 fn dry_run_reports_targets_beyond_the_controllers_limits() {
+    let _realtime = super::support::realtime();
     use std::io::BufRead;
     let dir = common::scratch("visuomotor-hwexp", "dry-limits");
     let emu_cfg = dir.join("emu.toml");

@@ -1,0 +1,16 @@
+//! The cameras and the lamp detector: placement, detection accuracy against the exact
+//! projection, consistency tests against reflexes, occlusion, the paper's Fig. 5 plateaus,
+//! disturbances, and PNG export.
+//!
+//! A group of tests/tests.rs; each concern is a file in `tests/camera/`.
+
+mod support;
+
+mod config;
+mod detection;
+mod disturbances;
+mod fig5;
+mod placement;
+mod reflexes;
+mod snapshot;
+mod visibility;
