@@ -1,6 +1,7 @@
 //! One point-to-point move of 1 rad on joints 1-3 with settling, on the rapier arm and on the
 //! kinematic arm (issue 2's figure: target under 5 ms per move on the rapier arm).
 
+#[allow(dead_code)] // the bench uses a part of the tests' helpers
 #[path = "../tests/common/mod.rs"]
 mod common;
 

@@ -4,6 +4,7 @@
 //!
 //! `cargo bench --bench experiment` (set `VISUOMOTOR_BENCH_RAPIER=0` to skip the rapier run).
 
+#[allow(dead_code)] // the bench uses a part of the tests' helpers
 #[path = "../tests/common/mod.rs"]
 mod common;
 

@@ -2,6 +2,7 @@
 //! test, and the worst case of a path gliding just outside the clearance.
 //! `cargo bench --bench safety`
 
+#[allow(dead_code)] // the bench uses a part of the tests' helpers
 #[path = "../tests/common/mod.rs"]
 mod common;
 

@@ -10,6 +10,8 @@
 //! (`tests/hardware/support.rs`, `realtime`): one emulator test at a time, and nothing beside
 //! the jitter test.
 
+// A part of the shared helpers; tests/tests.rs uses every one of them.
+#[allow(dead_code)]
 mod common;
 
 mod hardware;

@@ -1,21 +1,16 @@
-//! Helpers shared by the test binaries (and by the benches that need the same things): the
-//! `visuomotor` binary, scratch folders of this process, the crate root, scenarios parsed and run
-//! without an observer, the default safety checker and arms at the rest pose, and the controller
-//! emulator, in this process or as a separate one, with the hardware rig connected to it.
+//! Helpers shared by the test binaries and the benches: the `visuomotor` binary, scratch folders
+//! of this process, the crate root, scenarios parsed and run without an observer, the default
+//! safety checker and arms at the rest pose. (The controller emulator and the hardware rig on it
+//! are the hardware tests' own: `tests/hardware/support.rs`.)
 //!
-//! Each test binary declares it once with `mod common;` and uses a part of it.
+//! Declared once by each test binary (`mod common;`). tests/tests.rs uses every item, so a helper
+//! no test uses any more is a dead-code warning there; tests/realtime.rs and the benches use a
+//! part and say so with an `#[allow(dead_code)]` on their `mod common;` line.
 
-#![allow(dead_code)]
-
-use std::io::{BufRead, BufReader};
-use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdout, Command, Stdio};
+use std::process::Command;
 use std::sync::atomic::AtomicBool;
-use visuomotor::emulator::{EmulatorConfig, FaultConfig};
 use visuomotor::experiment::{self, RunControl, RunSummary};
-use visuomotor::hardware::{HardwareConfig, HardwareRig};
-use visuomotor::rig::RigError;
 use visuomotor::robot::{ArmModel, Joints, MotionLimits, rest_pose};
 use visuomotor::safety::{SafetyChecker, SafetyConfig};
 use visuomotor::scenario::Scenario;
@@ -106,92 +101,4 @@ pub fn rapier_arm(model: ArmModel) -> RapierArm {
 pub fn kinematic_arm(model: ArmModel) -> KinematicArm {
     KinematicArm::new(model, checker(), MotionLimits::default(), rest_pose())
         .expect("kinematic arm")
-}
-
-// ---- the controller emulator and the hardware rig --------------------------------------------
-
-/// An in-process emulator on a loopback port it picks, ticking every `tick_period` seconds,
-/// ending after 120 s at most, with the given faults.
-pub fn emu_config(tick_period: f64, faults: FaultConfig) -> EmulatorConfig {
-    EmulatorConfig {
-        listen: "127.0.0.1:0".into(),
-        tick_period,
-        max_seconds: 120.0,
-        faults,
-        ..EmulatorConfig::default()
-    }
-}
-
-/// The hardware rig (PUMA 562 model, default checker and motion limits) on the controller at
-/// `addr`, with the default link settings.
-pub fn connect(addr: SocketAddr) -> Result<HardwareRig, RigError> {
-    connect_with(&HardwareConfig {
-        controller: addr.to_string(),
-        ..HardwareConfig::default()
-    })
-}
-
-/// The hardware rig (PUMA 562 model, default checker and motion limits) with the link settings
-/// `config`.
-pub fn connect_with(config: &HardwareConfig) -> Result<HardwareRig, RigError> {
-    HardwareRig::connect(
-        ArmModel::puma562().unwrap(),
-        checker(),
-        MotionLimits::default(),
-        config,
-    )
-}
-
-/// The emulator as a separate process: `visuomotor emulate-controller --once` at 8 ms ticks on a
-/// loopback port it picks and prints. Killed when dropped if it has not ended on its own (so a
-/// failing test does not leave it running).
-pub struct EmulatorProcess {
-    pub child: Child,
-    /// Its standard output after the first line (the JSON report comes when it ends).
-    pub stdout: BufReader<ChildStdout>,
-    /// The address it listens on, from its first line `listening IP:PORT`.
-    pub addr: SocketAddr,
-}
-
-impl EmulatorProcess {
-    /// Starts it, ending after `max_seconds` at most, and reads the address it listens on.
-    pub fn spawn(max_seconds: u32) -> EmulatorProcess {
-        let mut child = bin()
-            .args([
-                "emulate-controller",
-                "--listen",
-                "127.0.0.1:0",
-                "--tick-ms",
-                "8",
-                "--once",
-                "--max-seconds",
-                &max_seconds.to_string(),
-            ])
-            .stdout(Stdio::piped())
-            .spawn()
-            .expect("start the emulator");
-        let mut stdout = BufReader::new(child.stdout.take().unwrap());
-        let mut line = String::new();
-        stdout.read_line(&mut line).unwrap();
-        let addr = line
-            .trim()
-            .strip_prefix("listening ")
-            .unwrap_or_else(|| panic!("unexpected first line {line:?}"))
-            .parse()
-            .unwrap();
-        EmulatorProcess {
-            child,
-            stdout,
-            addr,
-        }
-    }
-}
-
-impl Drop for EmulatorProcess {
-    fn drop(&mut self) {
-        if self.child.try_wait().ok().flatten().is_none() {
-            let _ = self.child.kill();
-            let _ = self.child.wait();
-        }
-    }
 }

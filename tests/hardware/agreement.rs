@@ -1,8 +1,8 @@
 //! The hardware rig against the emulator process agrees with the direct rapier rig: the same
 //! joints, lamp and cycles over 30 seeded moves.
 
-use super::support::random_target;
-use crate::common::{EmulatorProcess, connect, rapier_arm};
+use super::support::{EmulatorProcess, connect, random_target};
+use crate::common::rapier_arm;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::io::BufRead;

@@ -1,8 +1,7 @@
 //! The conformance suite against the emulator: every check passes (with and without motion),
 //! and against each misbehaviour the matching check fails.
 
-use super::support::TICK;
-use crate::common::emu_config;
+use super::support::{TICK, emu_config};
 use visuomotor::emulator::{Emulator, EmulatorConfig, FaultConfig, Misbehaviour as M};
 use visuomotor::hardware::conformance::{
     self, ConformanceOptions, ConformanceReport, MotionBox, Verdict,

@@ -4,8 +4,7 @@
 //! (point 2).
 
 use super::raw::{Raw, setpoint_of};
-use super::support::{TICK, emulator};
-use crate::common::{connect, emu_config};
+use super::support::{TICK, connect, emu_config, emulator};
 use std::time::Duration;
 use visuomotor::emulator::{Emulator, EmulatorConfig, FaultConfig, Misbehaviour};
 use visuomotor::hardware::protocol::{FaultCode, Mode, Status, next_tick};

@@ -1,8 +1,7 @@
 //! The emergency stop: pressed during a move or from the fault configuration, a typed error and
 //! no further motion until it is released and reset.
 
-use super::support::emulator;
-use crate::common::connect;
+use super::support::{connect, emulator};
 use std::time::Duration;
 use visuomotor::emulator::FaultConfig;
 use visuomotor::hardware::LinkError;

@@ -9,7 +9,8 @@
 //! trials the per-trial errors stay within 15% + 0.5 mm of each other, and every trial has the
 //! same outcome.
 
-use crate::common::{self, EmulatorProcess, run, scenario_at};
+use super::support::EmulatorProcess;
+use crate::common::{self, run, scenario_at};
 use std::path::PathBuf;
 use visuomotor::report::Trials;
 

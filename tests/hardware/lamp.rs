@@ -1,8 +1,7 @@
 //! The lamp: switched on and off, its position reported by the controller, and the known
 //! geometry at the encoders when the controller does not report it.
 
-use super::support::{TICK, emulator};
-use crate::common::{connect, emu_config};
+use super::support::{TICK, connect, emu_config, emulator};
 use nalgebra::Point3;
 use visuomotor::emulator::{Emulator, EmulatorConfig, FaultConfig};
 use visuomotor::hardware::LampSource;

@@ -2,8 +2,7 @@
 //! announced limits) and by the controller (joint and per-tick step limits).
 
 use super::raw::{Raw, setpoint_of};
-use super::support::TICK;
-use crate::common::{connect, emu_config};
+use super::support::{TICK, connect, emu_config};
 use std::time::Duration;
 use visuomotor::emulator::{Emulator, EmulatorConfig, FaultConfig};
 use visuomotor::hardware::LinkError;

@@ -1,8 +1,7 @@
 //! A faulty link: corrupted, lost, delayed, reordered and late frames.
 
 use super::raw::Raw;
-use super::support::{TICK, emulator, random_target};
-use crate::common::connect;
+use super::support::{TICK, connect, emulator, random_target};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Duration;

@@ -2,8 +2,7 @@
 //! the host that said hello until it says bye.
 
 use super::raw::{Raw, setpoint_of};
-use super::support::emulator;
-use crate::common::connect;
+use super::support::{connect, emulator};
 use std::net::UdpSocket;
 use std::time::Duration;
 use visuomotor::emulator::FaultConfig;

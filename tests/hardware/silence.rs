@@ -2,8 +2,7 @@
 //! answering, the host notices frozen feedback and a silent or missing controller.
 
 use super::raw::{Raw, setpoint_of};
-use super::support::emulator;
-use crate::common::{connect, connect_with};
+use super::support::{connect, connect_with, emulator};
 use std::net::UdpSocket;
 use std::time::{Duration, Instant};
 use visuomotor::emulator::FaultConfig;

@@ -1,8 +1,7 @@
 //! `[hardware] speed_scale`: every motion at a fraction of its planned speed (for first runs on a
 //! real arm), and its bounds.
 
-use super::support::emulator;
-use crate::common::connect_with;
+use super::support::{connect_with, emulator};
 use visuomotor::emulator::FaultConfig;
 use visuomotor::hardware::HardwareConfig;
 use visuomotor::rig::{Rig, move_to};

@@ -1,15 +1,20 @@
-//! Helpers of the hardware tests: the in-process emulator at 8 ms ticks, random targets the
-//! safety zones accept, and the locks that decide which tests of this binary run beside which
-//! (see [`realtime`]).
+//! Helpers of the hardware tests: the controller emulator (in this process or as a separate
+//! one) and the hardware rig on it, random targets the safety zones accept, and the locks that
+//! decide which tests of this binary run beside which (see [`realtime`]).
 
-use crate::common::{checker, emu_config, root};
+use crate::common::{bin, checker, root};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
+use std::io::{BufRead, BufReader};
+use std::net::SocketAddr;
+use std::process::{Child, ChildStdout, Stdio};
 use std::sync::{Mutex, MutexGuard, PoisonError, RwLock, RwLockReadGuard, RwLockWriteGuard};
-use visuomotor::emulator::{Emulator, EmulatorHandle, FaultConfig};
+use visuomotor::emulator::{Emulator, EmulatorConfig, EmulatorHandle, FaultConfig};
+use visuomotor::hardware::{HardwareConfig, HardwareRig};
+use visuomotor::rig::RigError;
 use visuomotor::robot::{ArmModel, Joints, MotionLimits};
 
-// ---- the in-process emulator -------------------------------------------------------------------
+// ---- the controller emulator and the hardware rig --------------------------------------------
 
 /// Tick period of the in-process emulators (s).
 pub const TICK: f64 = 0.008;
@@ -17,6 +22,92 @@ pub const TICK: f64 = 0.008;
 /// An in-process emulator at [`TICK`] with the given faults.
 pub fn emulator(faults: FaultConfig) -> EmulatorHandle {
     Emulator::spawn(emu_config(TICK, faults)).expect("emulator")
+}
+
+/// An in-process emulator on a loopback port it picks, ticking every `tick_period` seconds,
+/// ending after 120 s at most, with the given faults.
+pub fn emu_config(tick_period: f64, faults: FaultConfig) -> EmulatorConfig {
+    EmulatorConfig {
+        listen: "127.0.0.1:0".into(),
+        tick_period,
+        max_seconds: 120.0,
+        faults,
+        ..EmulatorConfig::default()
+    }
+}
+
+/// The hardware rig (PUMA 562 model, default checker and motion limits) on the controller at
+/// `addr`, with the default link settings.
+pub fn connect(addr: SocketAddr) -> Result<HardwareRig, RigError> {
+    connect_with(&HardwareConfig {
+        controller: addr.to_string(),
+        ..HardwareConfig::default()
+    })
+}
+
+/// The hardware rig (PUMA 562 model, default checker and motion limits) with the link settings
+/// `config`.
+pub fn connect_with(config: &HardwareConfig) -> Result<HardwareRig, RigError> {
+    HardwareRig::connect(
+        ArmModel::puma562().unwrap(),
+        checker(),
+        MotionLimits::default(),
+        config,
+    )
+}
+
+/// The emulator as a separate process: `visuomotor emulate-controller --once` at 8 ms ticks on a
+/// loopback port it picks and prints. Killed when dropped if it has not ended on its own (so a
+/// failing test does not leave it running).
+pub struct EmulatorProcess {
+    pub child: Child,
+    /// Its standard output after the first line (the JSON report comes when it ends).
+    pub stdout: BufReader<ChildStdout>,
+    /// The address it listens on, from its first line `listening IP:PORT`.
+    pub addr: SocketAddr,
+}
+
+impl EmulatorProcess {
+    /// Starts it, ending after `max_seconds` at most, and reads the address it listens on.
+    pub fn spawn(max_seconds: u32) -> EmulatorProcess {
+        let mut child = bin()
+            .args([
+                "emulate-controller",
+                "--listen",
+                "127.0.0.1:0",
+                "--tick-ms",
+                "8",
+                "--once",
+                "--max-seconds",
+                &max_seconds.to_string(),
+            ])
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("start the emulator");
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        let mut line = String::new();
+        stdout.read_line(&mut line).unwrap();
+        let addr = line
+            .trim()
+            .strip_prefix("listening ")
+            .unwrap_or_else(|| panic!("unexpected first line {line:?}"))
+            .parse()
+            .unwrap();
+        EmulatorProcess {
+            child,
+            stdout,
+            addr,
+        }
+    }
+}
+
+impl Drop for EmulatorProcess {
+    fn drop(&mut self) {
+        if self.child.try_wait().ok().flatten().is_none() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
 }
 
 // ---- targets -----------------------------------------------------------------------------------

@@ -3,7 +3,7 @@
 //! it has the machine's cores as it had in the test binary of its own it was in before (cargo
 //! runs test binaries one after another); the bounds are the ones it had there.
 
-use crate::common::{connect, emu_config};
+use super::support::{connect, emu_config};
 use std::time::{Duration, Instant};
 use visuomotor::emulator::{Emulator, FaultConfig};
 use visuomotor::hardware::protocol::FaultCode;
