@@ -23,7 +23,7 @@
   (COM: Tz(d) Tx(a) Rx(alpha) r; inertia: Rx(alpha) I Rx(alpha)^T). Every link's principal
   inertias are positive and satisfy the triangle inequality (each at most the sum of the other
   two: the second moments sum(m x^2), sum(m y^2), sum(m z^2) of a real body are not negative);
-  tests/robot.rs checks it, and MuJoCo refuses a file that breaks it. Where the tables do not
+  tests/robot/mod.rs checks it, and MuJoCo refuses a file that breaks it. Where the tables do not
   give such a body (links 1 and 3) the comment at the link says what replaces them and why.
   The published table gives link 1 only its axial inertia (Izz = 0.35 kg m^2) and no mass,
   since gravity does no work on it; a simulator needs a mass, so link 1 carries a nominal 10 kg

@@ -4,7 +4,7 @@
 //! The chain is read from the URDF (joint origins, axes, limits, collision primitives) and the
 //! forward kinematics is the closed-form product of the joint transforms
 //! `T_i = Origin_i * Rot(axis_i, q_i)`, which for this URDF equals the standard DH chain of the
-//! PUMA 560 (tested against the DH formula in `tests/robot.rs`).
+//! PUMA 560 (tested against the DH formula in `tests/robot/mod.rs`).
 //!
 //! SI units throughout: metres, radians.
 //!

@@ -47,7 +47,7 @@ pub struct BoxZone {
 /// The workspace of section III-C: a sphere segment around the shoulder, in front of the robot
 /// and above the table zone. The lamp of every set-target pose lies inside it.
 ///
-/// With the defaults its volume is about 1.0 m^3 (Monte-Carlo, `tests/safety.rs`), as in the
+/// With the defaults its volume is about 1.0 m^3 (Monte-Carlo, `tests/safety/workspace.rs`), as in the
 /// paper ("approximately 1 m^3", radius about 10 cm less than the possible maximum).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
