@@ -3,14 +3,14 @@
 //! PATH the Slurm tests say that they are skipped and pass, except under CI (`CI=true`), where
 //! they fail.
 
-use super::common::bin;
+use crate::common::bin;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 use visuomotor::scenario::{Scenario, SweepPlan};
 
 fn tmp(name: &str) -> PathBuf {
-    super::common::scratch("visuomotor-slurm", name)
+    crate::common::scratch("visuomotor-slurm", name)
 }
 
 /// 2 keys x 2 values x 2 seeds, 300 trials each on the kinematic arm: 8 points.
@@ -540,7 +540,7 @@ fn the_table_of_outcomes_in_memory_is_the_collected_one() {
         .zip(&runs)
         .map(|(pt, r)| visuomotor::experiment::Outcome {
             label: pt.label.clone(),
-            result: super::common::run_with_oracle(r, &dir.join("mem").join(&pt.label)),
+            result: crate::common::run_with_oracle(r, &dir.join("mem").join(&pt.label)),
         })
         .collect();
     assert_eq!(
