@@ -134,8 +134,10 @@ fn stats(v: &mut [f64]) -> String {
 fn main() -> Result<()> {
     let a = args()?;
     let state_path = a.dir.join("learner_state.json");
-    let mut state: LearnerState = serde_json::from_slice(
-        &std::fs::read(&state_path).with_context(|| format!("{}", state_path.display()))?,
+    // from_json reads every schema version (older ones wrote some floats as strings).
+    let mut state = LearnerState::from_json(
+        &std::fs::read_to_string(&state_path)
+            .with_context(|| format!("{}", state_path.display()))?,
     )
     .with_context(|| format!("{}", state_path.display()))?;
     let scenario =
@@ -160,10 +162,11 @@ fn main() -> Result<()> {
     for e in &scenario.events {
         // A segment change on the trial clock happened if its trial is done; on the step clock
         // if that many learning steps are.
-        let happened = e.when().is_ok_and(|w| match w.clock {
+        let w = e.when();
+        let happened = match w.clock {
             Clock::Trial => w.from as u64 <= at_trial_now,
             Clock::Step => w.from as u64 <= state.steps,
-        });
+        };
         if let Event::Segment {
             segment, delta_mm, ..
         } = e

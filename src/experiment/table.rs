@@ -1,7 +1,15 @@
 //! The combined table of a scenario's runs (`sweep.csv`).
 
 use super::output::RunSummary;
-use super::run::RunOutcome;
+use super::run::RunResult;
+
+/// A run of a scenario named by its label (a sweep point's sub-folder; empty for a single
+/// run) and how it ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    pub label: String,
+    pub result: RunResult,
+}
 
 /// One row of [`sweep_table`]: a run (a point of a sweep) and the values of its swept keys.
 #[derive(Debug, Clone, Copy)]
@@ -18,15 +26,15 @@ pub struct SweepRow<'a> {
 }
 
 /// The combined table of a scenario's runs (what `visuomotor run` prints), without swept keys.
-pub fn results_table(outcomes: &[RunOutcome], fine_moves: usize) -> String {
+pub fn results_table(outcomes: &[Outcome], fine_moves: usize) -> String {
     let rows: Vec<SweepRow> = outcomes
         .iter()
-        .map(|(label, s, o)| SweepRow {
-            label,
+        .map(|o| SweepRow {
+            label: &o.label,
             values: &[],
             fine_moves,
-            summary: s,
-            oracle: o.as_ref(),
+            summary: &o.result.summary,
+            oracle: o.result.oracle.as_ref(),
         })
         .collect();
     sweep_table(&[], &rows)
@@ -54,7 +62,7 @@ pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
     let mm = |x: Option<f64>| x.map(|v| format!("{v:.3}")).unwrap_or_default();
     for row in rows {
         let s = row.summary;
-        let fe = |k: &str| mm(s.final_error_mm.get(k).copied().flatten());
+        let fe = |m: usize| mm(s.final_mm(m));
         let rec = s
             .events
             .iter()
@@ -62,9 +70,7 @@ pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
             .map(|r| r.to_string())
             .collect::<Vec<_>>()
             .join(";");
-        let of = mm(row
-            .oracle
-            .and_then(|o| o.final_error_mm.get("fine1").copied().flatten()));
+        let of = mm(row.oracle.and_then(|o| o.final_mm(1)));
         table += &csv_field(if row.label.is_empty() {
             &s.scenario
         } else {
@@ -81,9 +87,9 @@ pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
             s.trials_done,
             s.ok_trials,
             s.failed.values().sum::<usize>(),
-            fe("coarse"),
-            fe("fine1"),
-            fe(&format!("fine{}", row.fine_moves)),
+            fe(0),
+            fe(1),
+            fe(row.fine_moves),
             rec,
             of
         );
@@ -94,34 +100,31 @@ pub fn sweep_table(keys: &[String], rows: &[SweepRow]) -> String {
 /// The rows of a sweep's outcomes in the plan's order (a point without an outcome has none).
 fn plan_rows<'a>(
     plan: &'a crate::scenario::SweepPlan,
-    outcomes: &'a [RunOutcome],
+    outcomes: &'a [Outcome],
 ) -> Vec<SweepRow<'a>> {
     plan.points
         .iter()
         .filter_map(|p| {
-            let (_, s, o) = outcomes.iter().find(|(label, _, _)| *label == p.label)?;
+            let o = outcomes.iter().find(|o| o.label == p.label)?;
             Some(SweepRow {
                 label: &p.label,
                 values: &p.values,
                 fine_moves: p.fine_moves,
-                summary: s,
-                oracle: o.as_ref(),
+                summary: &o.result.summary,
+                oracle: o.result.oracle.as_ref(),
             })
         })
         .collect()
 }
 
 /// `sweep-stats.csv` of a sweep's outcomes ([`sweep_stats_table`]), in the plan's order.
-pub fn plan_stats_table(
-    plan: &crate::scenario::SweepPlan,
-    outcomes: &[RunOutcome],
-) -> Option<String> {
+pub fn plan_stats_table(plan: &crate::scenario::SweepPlan, outcomes: &[Outcome]) -> Option<String> {
     sweep_stats_table(&plan.keys, &plan_rows(plan, outcomes))
 }
 
 /// `sweep.csv` of a sweep's outcomes (matched to the plan's points by label, in the plan's
 /// order; a point without an outcome has no row), with one column per swept key.
-pub fn plan_table(plan: &crate::scenario::SweepPlan, outcomes: &[RunOutcome]) -> String {
+pub fn plan_table(plan: &crate::scenario::SweepPlan, outcomes: &[Outcome]) -> String {
     sweep_table(&plan.keys, &plan_rows(plan, outcomes))
 }
 
@@ -129,21 +132,15 @@ pub fn plan_table(plan: &crate::scenario::SweepPlan, outcomes: &[RunOutcome]) ->
 /// each is read from a row (`None`: the run has no such value, e.g. no recovery within it).
 type Figure = (&'static str, fn(&SweepRow) -> Option<f64>);
 
-fn final_mm(s: &RunSummary, key: &str) -> Option<f64> {
-    s.final_error_mm.get(key).copied().flatten()
-}
-
 const STAT_FIGURES: [Figure; 8] = [
     ("trials_done", |r| Some(r.summary.trials_done as f64)),
     ("ok", |r| Some(r.summary.ok_trials as f64)),
     ("failed", |r| {
         Some(r.summary.failed.values().sum::<usize>() as f64)
     }),
-    ("coarse_mm", |r| final_mm(r.summary, "coarse")),
-    ("fine1_mm", |r| final_mm(r.summary, "fine1")),
-    ("final_fine_mm", |r| {
-        final_mm(r.summary, &format!("fine{}", r.fine_moves))
-    }),
+    ("coarse_mm", |r| r.summary.final_mm(0)),
+    ("fine1_mm", |r| r.summary.final_mm(1)),
+    ("final_fine_mm", |r| r.summary.final_mm(r.fine_moves)),
     ("recovery_steps", |r| {
         r.summary
             .events
@@ -151,9 +148,7 @@ const STAT_FIGURES: [Figure; 8] = [
             .and_then(|e| e.recovery_steps)
             .map(|x| x as f64)
     }),
-    ("oracle_fine1_mm", |r| {
-        r.oracle.and_then(|o| final_mm(o, "fine1"))
-    }),
+    ("oracle_fine1_mm", |r| r.oracle.and_then(|o| o.final_mm(1))),
 ];
 
 /// A point's label without its seed part (`units=50_seed=3` -> `units=50`, `seed=3` -> ``).

@@ -1,27 +1,15 @@
 //! Configuration of the two learners; defaults are the paper's section IV values.
 
 use super::init::InitRanges;
+use super::limits::{INPUT_LIMIT, MIN_DV_FLOOR};
 use super::schedule::Schedule;
-use super::{LearnError, StepParams, exact};
+use super::{LearnError, StepParams, legacy};
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize};
 
 /// Number of units of the paper's neural gas (section IV-A-1), the reference for
 /// [`NeuralGasConfig::scale_lambda_with_n`].
 pub const PAPER_N: usize = 300;
-
-/// One arc-minute in radians.
-pub const ARC_MINUTE: f64 = std::f64::consts::PI / 10_800.0;
-
-/// Largest accepted magnitude of any input coordinate (pixels) or joint angle (rad), and of any
-/// configured range. Larger finite values are rejected with [`LearnError::OutOfRange`]: they are
-/// no camera coordinates or joint angles, and they are what could make products overflow.
-pub const INPUT_LIMIT: f64 = 1e9;
-
-/// Smallest accepted [`NeuralGasConfig::min_dv_px`] / [`ExtendedSomConfig::min_dv_px`]. With the
-/// inputs bounded by [`INPUT_LIMIT`], this bounds the Widrow-Hoff step (9) and keeps the
-/// Jacobians finite.
-pub const MIN_DV_FLOOR: f64 = 1e-6;
 
 /// How the output values `θ` and `A` of the neighbours of the winner learn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -110,12 +98,12 @@ pub struct NeuralGasConfig {
     /// Floor on `‖Δv_01‖` (pixels) below which the Widrow-Hoff update (9) of the Jacobians is
     /// skipped, because the fine move changed nothing the camera can resolve; (3) and (10) are
     /// still applied. Default 0.5 pixel, the lamp detector's quantisation step (section III-B).
-    #[serde(with = "exact")]
+    #[serde(deserialize_with = "legacy::f64")]
     pub min_dv_px: f64,
     /// Truncation of the neighbourhood: ranks whose weight `g`, `g'` or `g_mix` is below
     /// `cutoff` (relative to the winner's weight 1) are skipped. Default 1e-6; 0 disables
     /// truncation. The tests bound the deviation from the untruncated algorithm.
-    #[serde(with = "exact")]
+    #[serde(deserialize_with = "legacy::f64")]
     pub cutoff: f64,
 }
 
@@ -222,11 +210,11 @@ pub struct ExtendedSomConfig {
     /// Initial values of the units.
     pub init: InitRanges,
     /// Floor on `‖Δv_01‖` (pixels), as [`NeuralGasConfig::min_dv_px`]. Default 0.5.
-    #[serde(with = "exact")]
+    #[serde(deserialize_with = "legacy::f64")]
     pub min_dv_px: f64,
     /// Truncation of the neighbourhood: lattice sites whose `h`, `h'` or `h_mix` is below
     /// `cutoff` are skipped. Default 1e-6; 0 disables truncation.
-    #[serde(with = "exact")]
+    #[serde(deserialize_with = "legacy::f64")]
     pub cutoff: f64,
 }
 

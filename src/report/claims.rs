@@ -1,11 +1,41 @@
 //! The paper's claims against what the runs measured, and `report.md` with the table and the
-//! figures.
+//! figures: [`from_runs`] and [`from_seeds`] draw the figures ([`super::figures::FIGURES`]),
+//! measure the claims and write `report.md`.
 
-use super::figures::{FIG8_WINDOW, final_key};
+use super::figures::{FIG8_WINDOW, FIGURES};
 use super::{ReportError, Runs, Trials};
 use crate::experiment::RunSummary;
 use std::fmt::Write as _;
 use std::path::Path;
+
+/// Draw every figure of [`FIGURES`], then the claims table, which is written to `report.md`
+/// and returned.
+pub fn from_runs(runs: &Runs) -> Result<Claims, ReportError> {
+    for f in FIGURES {
+        (f.draw)(runs)?;
+    }
+    let c = claims(runs)?;
+    write_report(runs.out(), &c)?;
+    Ok(c)
+}
+
+/// Draw every figure of [`FIGURES`] from the first seed's runs, then the claims over every
+/// seed's runs ([`claims_over_seeds`]), written to the first seed's `report.md` (with the
+/// per-seed values) and returned. With one seed, the same as [`from_runs`].
+pub fn from_seeds(seeds: &[(String, Runs)]) -> Result<Claims, ReportError> {
+    let Some((_, first)) = seeds.first() else {
+        return Ok(Claims::default());
+    };
+    if seeds.len() == 1 {
+        return from_runs(first);
+    }
+    for f in FIGURES {
+        (f.draw)(first)?;
+    }
+    let c = claims_over_seeds(seeds)?;
+    write_report(first.out(), &c)?;
+    Ok(c)
+}
 
 /// Measured values next to the paper's claims.
 #[derive(Debug, Clone, Default)]
@@ -253,7 +283,7 @@ fn measured(runs: &Runs) -> Result<Vec<Measured>, ReportError> {
             continue;
         }
         let by_n = runs.by_units(name)?;
-        let coarse = |s: &RunSummary| s.final_error_mm.get("coarse").copied().flatten();
+        let coarse = |s: &RunSummary| s.final_mm(0);
         c.push(Measured::new(
             units_claim(&by_n, reading),
             by_n.iter()
@@ -468,13 +498,7 @@ fn tight_claim(tight: &Trials, col: &Trials) -> Measured {
 
 /// The fine moves a run needs to reach `r` mm (its final moving averages), if any does.
 fn fine_moves_to(s: &RunSummary, r: f64) -> Option<usize> {
-    (0..s.final_error_mm.len()).find(|&k| {
-        s.final_error_mm
-            .get(&final_key(k))
-            .copied()
-            .flatten()
-            .is_some_and(|v| v <= r)
-    })
+    (0..s.final_error_mm.len()).find(|&k| s.final_mm(k).is_some_and(|v| v <= r))
 }
 
 /// The error after the last fine move at trial `t_pre` (just before the first event): the
@@ -546,12 +570,7 @@ fn units_claim(by_n: &[(f64, RunSummary)], reading: &str) -> (String, String, St
         .join(", ");
     let coarse = by_n
         .iter()
-        .map(|(n, s)| {
-            format!(
-                "{n}: {}",
-                fmt(s.final_error_mm.get("coarse").copied().flatten(), "mm")
-            )
-        })
+        .map(|(n, s)| format!("{n}: {}", fmt(s.final_mm(0), "mm")))
         .collect::<Vec<_>>()
         .join(", ");
     (

@@ -9,9 +9,9 @@
 //! `settle_tolerance` of the target and slower than `settle_speed` — or fails with
 //! [`RigError::Timeout`].
 
+use super::ServoConfig;
 use super::weld::{self, CARRIER, Weld};
-use super::{RigState, ServoConfig};
-use crate::rig::{MoveReport, Rig, RigError, verify_fresh};
+use crate::rig::{MoveReport, Rig, RigError, RigState, verify_fresh};
 use crate::robot::trajectory::CONTROL_CYCLE;
 use crate::robot::{
     ArmModel, GeometryChange, JOINT_NAMES, Joints, LAMP_LINK, LINK_NAMES, MotionLimits, RobotError,
@@ -426,7 +426,7 @@ impl Rig for RapierArm {
 }
 
 /// A structural problem of the URDF at `path`, found while loading it into rapier.
-pub(super) fn structure(path: &Path, problem: String) -> RigError {
+fn structure(path: &Path, problem: String) -> RigError {
     RigError::Geometry(RobotError::Structure {
         path: path.to_path_buf(),
         problem,

@@ -5,7 +5,9 @@ mod clock;
 mod defaults;
 mod evaluation;
 mod figures_seeds;
+mod floats;
 mod generalisation;
+mod own_policy;
 mod provenance;
 mod resume;
 mod slurm;
@@ -16,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
 use visuomotor::experiment::output::Averages;
-use visuomotor::experiment::{self, OnTrial, RunControl, TrialRecord};
+use visuomotor::experiment::{self, OnTrial, Run, TrialRecord};
 use visuomotor::report::Trials;
 use visuomotor::scenario::{RigKind, Scenario};
 
@@ -51,6 +53,13 @@ fn malformed_scenarios_give_one_clear_error_and_exit_code_2() {
             "events[0].sigma",
         ),
         (
+            // Read into a typed `When` by the TOML reader; placed at its key all the same.
+            "bad_window",
+            "[[events]]\nkind = \"noise\"\nfrom_trial = 1\nsigma = 1.0\n\n\
+             [[events]]\nkind = \"dimming\"\nfrom_trial = 9\nto_trial = 3\nfactor = 0.5\n",
+            "bad_window.toml:9:1: events[1].to_trial: needs 1 <= from_trial <= to_trial",
+        ),
+        (
             "bad_segment",
             "[[events]]\nkind = \"segment\"\nat_trial = 3\nsegment = \"tail\"\ndelta_mm = 1\n",
             "unknown variant `tail`",
@@ -70,12 +79,6 @@ fn malformed_scenarios_give_one_clear_error_and_exit_code_2() {
             "bad_on_rejected",
             "[learner]\non_rejected = \"retry\"\n",
             "on_rejected: unknown variant `retry`",
-        ),
-        (
-            // 4e9 units need about 3 TB: refused before anything is allocated or written.
-            "too_large",
-            "rig = \"kinematic\"\n[learner]\nunits = 4000000000\n",
-            "too_large.toml:3:1: learner.units: too large for this machine: a run needs about",
         ),
     ];
     for (name, text, expect) in cases {
@@ -118,6 +121,66 @@ fn malformed_scenarios_give_one_clear_error_and_exit_code_2() {
         .unwrap();
     assert_eq!(missing.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/x.toml: cannot read"));
+}
+
+#[test]
+fn a_scenario_too_large_for_the_machine_is_valid_and_refused_by_run() {
+    // 4e9 units need about 3 TB, more than any machine these tests run on. The file is valid
+    // wherever it is read (`check` says so, exit 0, with the estimate and a warning for this
+    // machine); `run` refuses it on this machine before anything is written, naming the key.
+    let dir = tmp("too-large");
+    let p = dir.join("too_large.toml");
+    std::fs::write(&p, "rig = \"kinematic\"\n[learner]\nunits = 4000000000\n").unwrap();
+    assert!(Scenario::load(&p).is_ok(), "parsing reads no machine");
+    let check = bin().arg("check").arg(&p).output().unwrap();
+    let err = String::from_utf8_lossy(&check.stderr);
+    assert_eq!(check.status.code(), Some(0), "check: {err}");
+    assert!(
+        err.contains("memory: a run needs about 2980.3 GiB (2980.2 GiB of it for `learner.units`)"),
+        "check: {err}"
+    );
+    assert!(err.contains("of physical memory"), "check: {err}");
+    let warning: Vec<&str> = err.lines().filter(|l| l.starts_with("warning")).collect();
+    assert_eq!(warning.len(), 1, "check: {err}");
+    assert!(
+        warning[0].contains("too_large.toml:3:1: learner.units: too large for this machine"),
+        "check: {err}"
+    );
+    assert!(
+        String::from_utf8_lossy(&check.stdout).contains("units = 4000000000"),
+        "check prints the scenario"
+    );
+    let o = dir.join("o");
+    let run = bin()
+        .arg("run")
+        .arg(&p)
+        .arg("--out")
+        .arg(&o)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "run: {err}");
+    assert!(
+        err.starts_with("error: ")
+            && err.contains(
+                "too_large.toml:3:1: learner.units: too large for this machine: a run needs \
+                 about 2980.3 GiB"
+            ),
+        "run: {err}"
+    );
+    assert!(!err.contains("panicked"), "run: {err}");
+    assert!(
+        !o.exists(),
+        "run: nothing is written for a run that does not fit"
+    );
+    // A scenario that fits: `check` says so, without a warning.
+    let small = dir.join("small.toml");
+    std::fs::write(&small, "rig = \"kinematic\"\n[learner]\nunits = 20\n").unwrap();
+    let check = bin().arg("check").arg(&small).output().unwrap();
+    let err = String::from_utf8_lossy(&check.stderr);
+    assert_eq!(check.status.code(), Some(0), "check: {err}");
+    assert!(err.contains("memory: a run needs about"), "check: {err}");
+    assert!(!err.contains("warning"), "check: {err}");
 }
 
 #[test]
@@ -177,16 +240,18 @@ fn an_interrupted_run_leaves_valid_files_for_the_trials_done() {
     let out = tmp("interrupt");
     let scn = scenario("trials = 200\nrig = \"kinematic\"\n");
     let stop = AtomicBool::new(false);
-    let s = experiment::run(
-        &scn,
-        &out,
-        RunControl::new(&stop).observe(&mut OnTrial(|r: &TrialRecord, _: &Averages| {
-            if r.trial == 25 {
-                stop.store(true, Ordering::SeqCst)
-            }
-        })),
-    )
-    .unwrap();
+    let mut obs = OnTrial(|r: &TrialRecord, _: &Averages| {
+        if r.trial == 25 {
+            stop.store(true, Ordering::SeqCst)
+        }
+    });
+    let s = Run::new(&scn.resolve())
+        .out(&out)
+        .stop_when(&stop)
+        .observe(&mut obs)
+        .start()
+        .unwrap()
+        .summary;
     assert!(s.interrupted);
     assert_eq!(s.trials_done, 25);
     assert_eq!(
@@ -326,10 +391,14 @@ fn oracle_runs_on_the_same_targets() {
     let mut scn = scenario("seed = 5\ntrials = 30\nrig = \"kinematic\"\noracle = true\n");
     scn.rig = RigKind::Kinematic;
     run(&scn, &out);
-    let stop = AtomicBool::new(false);
     let mut o = experiment::oracle::Oracle::new();
-    let so =
-        experiment::run_with(&scn, &out.join("oracle"), &mut o, RunControl::new(&stop)).unwrap();
+    let so = Run::new(&scn.resolve())
+        .out(out.join("oracle"))
+        .policy(&mut o)
+        .oracle(false)
+        .start()
+        .unwrap()
+        .summary;
     let read = |p: &Path| -> Vec<String> {
         let text = std::fs::read_to_string(p).unwrap();
         let x = text
@@ -441,10 +510,8 @@ fn disturbance_events_act_on_the_trials_they_cover() {
 #[test]
 fn a_policy_of_ones_own_runs_through_the_same_loop() {
     use nalgebra::Vector4;
-    use visuomotor::camera::StereoCameras;
-    use visuomotor::experiment::{Policy, PolicyError};
-    use visuomotor::learn::{LearnOutcome, TrialData};
-    use visuomotor::rig::Rig;
+    use visuomotor::experiment::{FirstLook, Learned, Next, Policy, PolicyError, Truth};
+    use visuomotor::learn::TrialData;
     use visuomotor::robot::Joints;
 
     #[derive(Debug)]
@@ -459,32 +526,42 @@ fn a_policy_of_ones_own_runs_through_the_same_loop() {
     /// A baseline that never answers: every seen target fails at the coarse move.
     struct Refuses;
     impl Policy for Refuses {
+        fn name(&self) -> &str {
+            "refuses"
+        }
+        fn learns(&self) -> bool {
+            false
+        }
         fn coarse(
             &mut self,
             _: &Vector4<f64>,
-            _: &dyn Rig,
-            _: &StereoCameras,
+            _: Option<&FirstLook>,
+            _: &Truth,
         ) -> Result<Joints, PolicyError> {
-            Err(PolicyError::Other(Box::new(NoIdea)))
+            Err(PolicyError::other(NoIdea))
         }
         fn fine(
             &mut self,
+            _: usize,
             _: &Joints,
             _: &Vector4<f64>,
-            _: &dyn Rig,
-            _: &StereoCameras,
-        ) -> Result<Joints, PolicyError> {
+            _: &Truth,
+        ) -> Result<Next, PolicyError> {
             Err(PolicyError::FineWithoutCoarse)
         }
-        fn learn(&mut self, _: &TrialData) -> Result<Option<LearnOutcome>, PolicyError> {
+        fn learn(&mut self, _: &TrialData) -> Result<Option<Learned>, PolicyError> {
             Ok(None)
         }
     }
 
     let out = tmp("own-policy");
     let scn = scenario("seed = 8\ntrials = 20\nrig = \"kinematic\"\n");
-    let stop = AtomicBool::new(false);
-    let s = experiment::run_with(&scn, &out, &mut Refuses, RunControl::new(&stop)).unwrap();
+    let s = Run::new(&scn.resolve())
+        .out(&out)
+        .policy(&mut Refuses)
+        .start()
+        .unwrap()
+        .summary;
     assert_eq!(s.trials_done, 20);
     assert_eq!(s.ok_trials, 0);
     assert!(s.failed.get("coarse_output_invalid").copied().unwrap_or(0) >= 1);

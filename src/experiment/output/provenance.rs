@@ -15,6 +15,12 @@ pub const SUMMARY_SCHEMA_VERSION: u32 = 2;
 /// Schema version of `provenance.json`.
 pub const PROVENANCE_SCHEMA_VERSION: u32 = 1;
 
+/// Schema version of `checkpoint.json` (`experiment::Checkpoint`), which this build writes; it
+/// reads this one and version 1 (2: every float a plain JSON number, 1: bit patterns; see
+/// `experiment/run/checkpoint.rs`). Here with the other files' versions, which
+/// `provenance.json` lists.
+pub const CHECKPOINT_SCHEMA_VERSION: u32 = 2;
+
 /// `provenance.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Provenance {
@@ -75,10 +81,7 @@ impl Provenance {
             ("summary.json", SUMMARY_SCHEMA_VERSION),
             ("learner_state.json", crate::learn::STATE_FORMAT_VERSION),
             ("provenance.json", PROVENANCE_SCHEMA_VERSION),
-            (
-                "checkpoint.json",
-                crate::experiment::CHECKPOINT_SCHEMA_VERSION,
-            ),
+            ("checkpoint.json", CHECKPOINT_SCHEMA_VERSION),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))

@@ -2,15 +2,22 @@
 
 use super::averages::Averages;
 use super::provenance::{Provenance, SUMMARY_SCHEMA_VERSION, TRIALS_SCHEMA_VERSION};
-use super::record::TrialRecord;
+use super::record::{TrialRecord, move_key, move_keys};
 use super::summary::{RunSummary, recovery};
 use crate::experiment::error::ExperimentError;
 use crate::learn::Learner;
-use crate::scenario::Scenario;
+use crate::scenario::{ResolvedScenario, Scenario};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// The saved state of a policy that is not one of this crate's learners (see
+/// [`ResultsWriter::policy_state`]).
+pub const POLICY_STATE_FILE: &str = "policy_state.json";
+
+/// The `schema_version` of `policy_state.json`.
+pub const POLICY_STATE_SCHEMA_VERSION: u32 = 1;
 
 /// Writes the result files of one run.
 pub struct ResultsWriter {
@@ -75,7 +82,7 @@ fn csv_field(s: &str) -> String {
 
 impl ResultsWriter {
     /// Create the folder and start `trials.csv`; write `scenario.toml`.
-    pub fn create(dir: &Path, scn: &Scenario) -> Result<Self, ExperimentError> {
+    pub fn create(dir: &Path, scn: &ResolvedScenario) -> Result<Self, ExperimentError> {
         std::fs::create_dir_all(dir).map_err(|source| ExperimentError::OutputFolder {
             path: dir.to_path_buf(),
             source,
@@ -87,9 +94,9 @@ impl ResultsWriter {
         write_atomic(&scenario_toml, scn.to_toml().as_bytes()).map_err(io_error(&scenario_toml))?;
         let csv_path = dir.join("trials.csv");
         let mut csv = File::create(&csv_path).map_err(io_error(&csv_path))?;
-        let mut header = String::from("trial,status,coarse_mm");
-        for n in 1..=scn.fine_moves {
-            header += &format!(",fine{n}_mm");
+        let mut header = String::from("trial,status");
+        for m in move_keys(scn.fine_moves) {
+            header += &format!(",{m}_mm");
         }
         header += ",target_x_m,target_y_m,target_z_m,u1,u2,u3,u4,dv_px,jacobian_skipped,note,detail,\
              learning_step,executed,schema_version\n";
@@ -191,7 +198,7 @@ impl ResultsWriter {
         let mut row = format!(
             "{},{},{}",
             rec.trial,
-            csv_field(&rec.status),
+            csv_field(&rec.status.to_string()),
             opt(rec.coarse_mm)
         );
         for n in 0..self.fine_moves {
@@ -249,13 +256,43 @@ impl ResultsWriter {
     }
 
     /// Save the learner's whole state (`learner_state.json`, the learn module's versioned format).
+    /// A state with a non-finite value (a learner that broke its contract) is an error naming
+    /// the value: JSON has no number for it.
     pub fn learner_state(&mut self, net: &dyn Learner) -> Result<(), ExperimentError> {
         let file = self.dir.join("learner_state.json");
-        let json =
-            serde_json::to_vec(&net.save_state()).map_err(|source| ExperimentError::Json {
-                path: file.clone(),
-                source,
-            })?;
+        let json_error = |source| ExperimentError::Json {
+            path: file.clone(),
+            source,
+        };
+        let state = net.save_state();
+        if let Some((at, x)) = state.non_finite() {
+            return Err(json_error(
+                <serde_json::Error as serde::ser::Error>::custom(format!(
+                    "{at} = {x} is not finite, and JSON numbers are"
+                )),
+            ));
+        }
+        let json = serde_json::to_vec(&state).map_err(json_error)?;
+        write_atomic(&file, &json).map_err(io_error(&file))
+    }
+
+    /// `policy_state.json`: the saved state of a policy that is not one of this crate's
+    /// learners, `{"schema_version": 1, "policy": <its name>, "state": <its JSON>}`.
+    pub fn policy_state(
+        &mut self,
+        name: &str,
+        state: &serde_json::Value,
+    ) -> Result<(), ExperimentError> {
+        let file = self.dir.join(POLICY_STATE_FILE);
+        let doc = serde_json::json!({
+            "schema_version": POLICY_STATE_SCHEMA_VERSION,
+            "policy": name,
+            "state": state,
+        });
+        let json = serde_json::to_vec(&doc).map_err(|source| ExperimentError::Json {
+            path: file.clone(),
+            source,
+        })?;
         write_atomic(&file, &json).map_err(io_error(&file))
     }
 
@@ -272,11 +309,11 @@ impl ResultsWriter {
         arm_time_s: f64,
         wall_time_s: f64,
     ) -> Result<RunSummary, ExperimentError> {
-        let mut final_error_mm = BTreeMap::new();
-        final_error_mm.insert("coarse".to_string(), avg.coarse);
-        for (n, f) in avg.fine.iter().enumerate() {
-            final_error_mm.insert(format!("fine{}", n + 1), *f);
-        }
+        let final_error_mm: BTreeMap<String, Option<f64>> = std::iter::once(avg.coarse)
+            .chain(avg.fine.iter().copied())
+            .enumerate()
+            .map(|(m, e)| (move_key(m), e))
+            .collect();
         let events = self
             .events
             .iter()
