@@ -8,7 +8,7 @@
 //! point from [`experiment`] outward, [`learn`] depends on nothing of this crate, [`sim`] and
 //! [`hardware`] never depend on each other, and no two modules import each other. Each module
 //! depends only on modules above it in the table, and the "depends on" column is the code's:
-//! `tests/architecture.rs` resolves every path of `src/` to the file it names and fails on an
+//! `tests/architecture/` resolves every path of `src/` to the file it names and fails on an
 //! arrow between modules that the column does not list (or one it lists that the code does not
 //! have), and on files or modules that import each other in a circle. Inside a module,
 //! `mod.rs` is an index of one-concept files.

@@ -30,6 +30,7 @@
 //! (`#[cfg(test)] mod tests` blocks and files such as `src/learn/tests/`), and what is there for
 //! the documentation only: doc comments and `#[cfg(doc)]` items (a doc link is no dependency).
 
+use crate::common::root;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -37,10 +38,6 @@ use std::path::{Path, PathBuf};
 /// list: the test fails for a circle not listed here and for an entry that is no circle any
 /// more. Each entry is a circle as [`imports::Circle::id`] names it.
 const KNOWN_CIRCLES: &[&str] = &[];
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// The library and the binary, read from the source tree.
 fn crates() -> Vec<imports::Crate> {
