@@ -6,7 +6,7 @@
 //! | module | what |
 //! |---|---|
 //! | `common` | helpers shared with tests/realtime.rs and the benches |
-//! | `architecture` | no import circle between files or modules of `src/`, and the module map of `src/lib.rs` true |
+//! | `architecture` | the crate's shape: no import circle, the module map of `src/lib.rs` true |
 //! | `camera` | placement, detection against the exact projection, reflexes, occlusion, Fig. 5, disturbances, PNG export |
 //! | `experiment` | the experiment loop, scenario files, the `run` / `check` / `figures` commands, resume, provenance, a policy of one's own, the floats of the state files, Slurm |
 //! | `regression` | the error curves against `tests/reference/`, the paper's claims, the differential test of the learners |
