@@ -6,7 +6,7 @@
 //! checkpoint resumes to the files of an uninterrupted run; and the comparison names the value
 //! that differs when one does.
 
-use super::common::{self, bin, root};
+use crate::common::{self, bin, root};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
