@@ -53,6 +53,13 @@ pub fn scratch(prefix: &str, name: &str) -> PathBuf {
     d
 }
 
+/// Whether the tests run under CI: `CI` set to anything but empty, `false` or `0` (CI services
+/// set `CI=true`; `.ci/run` relies on it). Tests that would otherwise skip or overwrite fail
+/// there instead.
+pub fn under_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| !matches!(v.trim(), "" | "false" | "0"))
+}
+
 // ---- scenarios and runs ----------------------------------------------------------------------
 
 /// A scenario from TOML text, as if read from `test.toml`.

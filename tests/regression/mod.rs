@@ -14,6 +14,8 @@
 //! `VISUOMOTOR_REGENERATE=1 cargo test --release --test tests regression:: -- --nocapture` and commit
 //! them with the reason; it prints, per reference and curve, the largest change and the values
 //! at trials 1000-4000 against the reference it replaces (name those claims in the commit).
+//! Under CI (`CI` set and not `false`/`0`) the switch is refused: every regression test then
+//! fails with a message, since an overwrite that passes would make the tests unable to fail.
 
 /// The differential test: a reference implementation of eqs. (2)-(21) side by side with the
 /// library's learners (issue 14).
@@ -25,12 +27,29 @@ use visuomotor::experiment::RunSummary;
 use visuomotor::report::Trials;
 use visuomotor::scenario::{RigKind, Scenario};
 
+/// Whether `VISUOMOTOR_REGENERATE` asks to overwrite the references; refused (a panic naming
+/// both variables) under CI, where it would turn every curve check into a pass.
+fn regenerating() -> bool {
+    let on = std::env::var_os("VISUOMOTOR_REGENERATE").is_some();
+    if on && common::under_ci() {
+        panic!(
+            "VISUOMOTOR_REGENERATE is refused under CI (CI={:?}): regenerating overwrites the \
+             references and passes, so no curve would be checked; regenerate on a work machine \
+             and commit the references with the reason",
+            std::env::var("CI").unwrap_or_default()
+        );
+    }
+    on
+}
+
 fn run(
     name: &str,
     rig: RigKind,
     trials: Option<usize>,
     tag: &str,
 ) -> (Trials, RunSummary, Scenario) {
+    // Refused under CI before anything runs.
+    regenerating();
     let path = root().join("scenarios").join(format!("{name}.toml"));
     let mut scn = Scenario::load(&path).unwrap();
     scn.rig = rig;
@@ -63,7 +82,7 @@ fn sampled(t: &Trials) -> Vec<Vec<f64>> {
 fn check_reference(name: &str, t: &Trials) {
     let path = root().join("tests/reference").join(format!("{name}.csv"));
     let rows = sampled(t);
-    if std::env::var_os("VISUOMOTOR_REGENERATE").is_some() {
+    if regenerating() {
         let mut s = String::from("trial,coarse_mm");
         for n in 1..=t.fine_moves {
             s += &format!(",fine{n}_mm");
@@ -356,4 +375,39 @@ fn references_are_not_regenerated_by_accident() {
         assert!(fine1.len() >= 10);
         assert!(fine1[fine1.len() / 2] < fine1[0], "{name}");
     }
+}
+
+/// The regeneration switch cannot turn a CI run's regression tests into overwrites that pass:
+/// a regression test run with `VISUOMOTOR_REGENERATE=1` and `CI=true` (this test binary,
+/// started again on one test) fails with a message naming both, and the reference is left as
+/// it was.
+#[test]
+fn regeneration_is_refused_under_ci() {
+    let name = "fig7_neural_gas_curve_and_claims";
+    let reference = root().join("tests/reference/fig7-neural-gas-kinematic.csv");
+    let before = std::fs::read(&reference).unwrap();
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", &format!("regression::{name}"), "--test-threads=1"])
+        .env("VISUOMOTOR_REGENERATE", "1")
+        .env("CI", "true")
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("1 passed") || text.contains("1 failed"),
+        "the test {name} did not run: {text}"
+    );
+    assert!(
+        !out.status.success(),
+        "VISUOMOTOR_REGENERATE=1 with CI=true: {name} passed (it regenerated): {text}"
+    );
+    assert!(
+        text.contains("VISUOMOTOR_REGENERATE") && text.contains("refused under CI"),
+        "{name} failed, but not with the refusal: {text}"
+    );
+    assert_eq!(std::fs::read(&reference).unwrap(), before, "the reference changed");
 }
