@@ -387,7 +387,11 @@ fn regeneration_is_refused_under_ci() {
     let reference = root().join("tests/reference/fig7-neural-gas-kinematic.csv");
     let before = std::fs::read(&reference).unwrap();
     let out = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", &format!("regression::{name}"), "--test-threads=1"])
+        .args([
+            "--exact",
+            &format!("regression::{name}"),
+            "--test-threads=1",
+        ])
         .env("VISUOMOTOR_REGENERATE", "1")
         .env("CI", "true")
         .output()
@@ -409,5 +413,9 @@ fn regeneration_is_refused_under_ci() {
         text.contains("VISUOMOTOR_REGENERATE") && text.contains("refused under CI"),
         "{name} failed, but not with the refusal: {text}"
     );
-    assert_eq!(std::fs::read(&reference).unwrap(), before, "the reference changed");
+    assert_eq!(
+        std::fs::read(&reference).unwrap(),
+        before,
+        "the reference changed"
+    );
 }

@@ -19,6 +19,40 @@ pub const FLOOR_W: f64 = 1.0;
 pub const FLOOR_THETA: f64 = 1.0;
 pub const FLOOR_A: f64 = 1e-3;
 
+/// The words every disagreement found by a [`Pair`] carries in its panic message, so that a
+/// test expecting a disagreement ([`verdict`]) can tell it from any other panic (a learner that
+/// could not be built, an index out of bounds, a misuse of the pair).
+pub const DISAGREES: &str = "disagrees with the reference";
+
+/// What driving a pair showed: agreement, a disagreement found by the comparison (its
+/// message), or a panic of another kind (its message).
+#[derive(Debug)]
+pub enum Verdict {
+    Agrees,
+    Disagrees(String),
+    Panicked(String),
+}
+
+/// Runs `f` (which drives a [`Pair`]) and tells by the panic's message whether it ended in a
+/// disagreement or in another panic.
+pub fn verdict(f: impl FnOnce()) -> Verdict {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(()) => Verdict::Agrees,
+        Err(payload) => {
+            let msg = payload
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "a panic without a text message".to_string());
+            if msg.contains(DISAGREES) {
+                Verdict::Disagrees(msg)
+            } else {
+                Verdict::Panicked(msg)
+            }
+        }
+    }
+}
+
 /// The largest relative deviation seen for each compared quantity.
 #[derive(Debug, Clone, Default)]
 pub struct Deviations {
@@ -136,15 +170,23 @@ impl Pair {
             skipped: 0,
         };
         let state = pair.lib.save_state();
-        assert_eq!(state.steps, 0);
+        if state.steps != 0 {
+            pair.disagree(format_args!("saved steps {} before any step", state.steps));
+        }
         for (i, (l, r)) in state.units.iter().zip(&pair.reference.units).enumerate() {
-            assert!(
-                l.w == r.w && l.theta == r.theta && l.a.as_slice() == r.a.as_flattened(),
-                "{name}: initial unit {i} differs from the documented draw: library {l:?}, \
-                 reference {r:?}"
-            );
+            if !(l.w == r.w && l.theta == r.theta && l.a.as_slice() == r.a.as_flattened()) {
+                pair.disagree(format_args!(
+                    "initial unit {i} differs from the documented draw: library {l:?}, \
+                     reference {r:?}"
+                ));
+            }
         }
         pair
+    }
+
+    /// Fails the comparison: a panic whose message names the pair and carries [`DISAGREES`].
+    fn disagree(&self, what: std::fmt::Arguments) -> ! {
+        panic!("{}: the library {DISAGREES}: {what}", self.name)
     }
 
     /// The relative deviation of one value; fails beyond [`TOL`]. `unit`: the unit (`None` for
@@ -161,11 +203,11 @@ impl Pair {
         let d = rel(lib, reference, floor);
         if d > TOL {
             let at = unit.map_or(String::new(), |i| format!("unit {i}, "));
-            panic!(
-                "{}: {what} differs after {} learning steps ({at}component {comp}): library \
+            self.disagree(format_args!(
+                "{what} differs after {} learning steps ({at}component {comp}): library \
                  {lib:e}, reference {reference:e}, relative deviation {d:.3e} > {TOL:e}",
-                self.name, self.reference.t,
-            );
+                self.reference.t,
+            ));
         }
         d
     }
@@ -222,16 +264,28 @@ impl Pair {
             &arr3(&trial.theta1),
             &arr4(&trial.v1),
         );
-        let name = &self.name;
-        assert_eq!(out.step, t, "{name}: the step's parameters");
-        assert_eq!(self.lib.steps(), t + 1, "{name}: steps()");
-        assert_eq!(out.winner, want.winner, "{name}: winner at step {t}");
+        if out.step != t {
+            self.disagree(format_args!(
+                "the step's parameters: step {} for {t}",
+                out.step
+            ));
+        }
+        if self.lib.steps() != t + 1 {
+            self.disagree(format_args!("steps() {} after step {t}", self.lib.steps()));
+        }
+        if out.winner != want.winner {
+            self.disagree(format_args!(
+                "winner at step {t}: library {}, reference {}",
+                out.winner, want.winner
+            ));
+        }
         let applied = out.jacobian == JacobianUpdate::Applied;
-        assert_eq!(
-            applied, want.jacobian_applied,
-            "{name}: whether (9) applied at step {t} (|dv| = {})",
-            out.dv_norm
-        );
+        if applied != want.jacobian_applied {
+            self.disagree(format_args!(
+                "whether (9) applied at step {t} (|dv| = {}): library {applied}, reference {}",
+                out.dv_norm, want.jacobian_applied
+            ));
+        }
         self.learned += 1;
         self.skipped += usize::from(!applied);
         self.compare_units(&self.lib.save_state());
@@ -245,8 +299,15 @@ impl Pair {
     }
 
     fn compare_units(&mut self, state: &LearnerState) {
-        assert_eq!(state.steps, self.reference.t, "{}: saved steps", self.name);
-        assert_eq!(state.units.len(), self.reference.units.len());
+        if state.steps != self.reference.t || state.units.len() != self.reference.units.len() {
+            self.disagree(format_args!(
+                "saved state of {} steps and {} units, the reference {} and {}",
+                state.steps,
+                state.units.len(),
+                self.reference.t,
+                self.reference.units.len()
+            ));
+        }
         let mut dev = self.dev.clone();
         for (i, (l, r)) in state.units.iter().zip(&self.reference.units).enumerate() {
             for c in 0..4 {

@@ -60,6 +60,7 @@ mod kinematic;
 mod model;
 mod synthetic;
 
+use compare::Verdict;
 use model::{Kind, Sched, Scheme};
 use synthetic::IMAGES;
 
@@ -145,18 +146,60 @@ fn reference_sees_swapped_parameters() {
         for (what, swap) in swaps {
             let mut wired = base.clone();
             swap(&mut wired);
-            let caught = std::panic::catch_unwind(|| {
+            let verdict = compare::verdict(|| {
                 let config = compare::library_config(&wired);
                 let mut pair = compare::Pair::new(what, base.clone(), &config, 5);
                 synthetic::drive(&mut pair, 300);
             });
-            assert!(
-                caught.is_err(),
-                "{:?}: the library with {what} swapped agrees with the reference",
-                base.kind
-            );
+            match verdict {
+                Verdict::Disagrees(_) => {}
+                Verdict::Agrees => panic!(
+                    "{:?}: the library with {what} swapped agrees with the reference",
+                    base.kind
+                ),
+                Verdict::Panicked(msg) => panic!(
+                    "{:?}: the library with {what} swapped did not disagree, it panicked: {msg}",
+                    base.kind
+                ),
+            }
         }
     }
+}
+
+/// The swapped-parameter test counts only the comparison's disagreements: a learner that
+/// cannot be built (an `ε` of NaN, refused by the library's validation, so `Pair::new`'s
+/// `unwrap` panics) is another panic, and a pair that agrees is neither.
+#[test]
+fn an_unrelated_panic_is_not_a_disagreement() {
+    let base = synthetic::neural_gas(Scheme::Collective, Sched::until(25.0, 1.2, 1000), IMAGES);
+    let mut broken = base.clone();
+    broken.eps = Sched::constant(f64::NAN);
+    let v = compare::verdict(|| {
+        let config = compare::library_config(&broken);
+        let mut pair = compare::Pair::new("eps NaN", broken.clone(), &config, 5);
+        synthetic::drive(&mut pair, 10);
+    });
+    assert!(
+        matches!(&v, Verdict::Panicked(m) if m.contains("unwrap")),
+        "a learner refused by its validation: {v:?}"
+    );
+    let v = compare::verdict(|| {
+        let config = compare::library_config(&base);
+        let mut pair = compare::Pair::new("agrees", base.clone(), &config, 5);
+        synthetic::drive(&mut pair, 10);
+    });
+    assert!(matches!(v, Verdict::Agrees), "{v:?}");
+    let mut swapped = base.clone();
+    std::mem::swap(&mut swapped.eps, &mut swapped.eps_prime);
+    let v = compare::verdict(|| {
+        let config = compare::library_config(&swapped);
+        let mut pair = compare::Pair::new("swapped", base.clone(), &config, 5);
+        synthetic::drive(&mut pair, 10);
+    });
+    assert!(
+        matches!(&v, Verdict::Disagrees(m) if m.contains("swapped: the library disagrees")),
+        "{v:?}"
+    );
 }
 
 /// Ties in the ranking (2) and the winner (11) go to the lower index: all reference vectors
