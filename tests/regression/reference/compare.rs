@@ -1,14 +1,16 @@
 //! The library learner and the reference side by side: both get the same calls with the same
 //! data; every output and, after every learning step, every unit's `w`, `θ`, `A` are compared.
 
-use super::model::{Kind, Params, RefRecall, Reference, Sched, Scheme};
+use super::model::{Kind, Params, RefRecall, RefUnit, Reference, Sched, Scheme};
 use nalgebra::{Vector3, Vector4};
 use visuomotor::learn::{
     self, ExtendedSomConfig, InitRanges, JacobianUpdate, LearnError, LearnOutcome, Learner,
     LearnerConfig, LearnerState, NeuralGasConfig, OutputLearning, Recall, Schedule, TrialData,
 };
 
-/// Agreement required of every compared value: `|a - b| <= TOL · max(floor, |a|, |b|)`.
+/// Agreement required of every compared value: `|a - b| <= TOL · max(floor, |a|, |b|) + B`,
+/// where `B` is the truncation bound of the value (0 when the library is built with
+/// `cutoff = 0`; see the module docs of `model.rs`, "The truncation bound").
 pub const TOL: f64 = 1e-9;
 
 /// The floors of the relative measure. `w` (pixels) and the joint angles `θ` (rad): 1, the
@@ -61,14 +63,17 @@ pub struct Deviations {
     pub w: f64,
     pub theta: f64,
     pub a: f64,
+    /// The largest share of its allowance (`TOL · max(floor, |a|, |b|) + B`) any value used.
+    pub of_allowance: f64,
 }
 
 impl std::fmt::Display for Deviations {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "coarse (16) {:.1e}, fine (18) {:.1e}, w {:.1e}, theta {:.1e}, A {:.1e}",
-            self.coarse, self.fine, self.w, self.theta, self.a
+            "coarse (16) {:.1e}, fine (18) {:.1e}, w {:.1e}, theta {:.1e}, A {:.1e}; at most \
+             {:.1e} of the allowance",
+            self.coarse, self.fine, self.w, self.theta, self.a, self.of_allowance
         )
     }
 }
@@ -99,7 +104,8 @@ fn sched(s: &Sched) -> Schedule {
     }
 }
 
-/// The library configuration of the same parameters, with `cutoff = 0` (no truncation).
+/// The library configuration of the same parameters (their `cutoff`, 0 for none, and
+/// Fig. 9's scaling).
 pub fn library_config(p: &Params) -> LearnerConfig {
     let init = InitRanges {
         input_min: Some(p.input_box.0),
@@ -121,12 +127,12 @@ pub fn library_config(p: &Params) -> LearnerConfig {
             lambda: sched(&p.width),
             lambda_prime: sched(&p.width_prime),
             lambda_mix: sched(&p.width_mix),
-            scale_lambda_with_n: false,
-            scale_lambda_final: true,
+            scale_lambda_with_n: p.scale_lambda_with_n,
+            scale_lambda_final: p.scale_final,
             output_learning,
             init,
             min_dv_px: p.min_dv_px,
-            cutoff: 0.0,
+            cutoff: p.cutoff,
         }),
         Kind::Som { lattice } => LearnerConfig::ExtendedSom(ExtendedSomConfig {
             lattice,
@@ -139,7 +145,7 @@ pub fn library_config(p: &Params) -> LearnerConfig {
             output_learning,
             init,
             min_dv_px: p.min_dv_px,
-            cutoff: 0.0,
+            cutoff: p.cutoff,
         }),
     }
 }
@@ -189,26 +195,34 @@ impl Pair {
         panic!("{}: the library {DISAGREES}: {what}", self.name)
     }
 
-    /// The relative deviation of one value; fails beyond [`TOL`]. `unit`: the unit (`None` for
-    /// a move's output), `comp`: the component (`A`: row-major, `4 r + c`).
+    /// The relative deviation of one value; fails beyond its allowance, [`TOL`] relative plus
+    /// `bound` (the truncation bound). `unit`: the unit (`None` for a move's output), `comp`:
+    /// the component (`A`: row-major, `4 r + c`).
+    #[allow(clippy::too_many_arguments)]
     fn check(
-        &self,
+        &mut self,
         what: &str,
         unit: Option<usize>,
         comp: usize,
         lib: f64,
         reference: f64,
         floor: f64,
+        bound: f64,
     ) -> f64 {
         let d = rel(lib, reference, floor);
-        if d > TOL {
+        let allowance = TOL * floor.max(lib.abs()).max(reference.abs()) + bound;
+        let used = (lib - reference).abs() / allowance;
+        // NaN (a NaN value or allowance) fails too.
+        if used.is_nan() || used > 1.0 {
             let at = unit.map_or(String::new(), |i| format!("unit {i}, "));
             self.disagree(format_args!(
                 "{what} differs after {} learning steps ({at}component {comp}): library \
-                 {lib:e}, reference {reference:e}, relative deviation {d:.3e} > {TOL:e}",
+                 {lib:e}, reference {reference:e}, relative deviation {d:.3e} > {TOL:e} \
+                 beyond the truncation bound {bound:e}",
                 self.reference.t,
             ));
         }
+        self.dev.of_allowance = self.dev.of_allowance.max(used);
         d
     }
 
@@ -225,6 +239,7 @@ impl Pair {
                 theta0[r],
                 rc.theta0[r],
                 FLOOR_THETA,
+                rc.bound,
             );
             self.dev.coarse = self.dev.coarse.max(d);
         }
@@ -243,9 +258,17 @@ impl Pair {
             panic!("{}: fine move without a coarse one", self.name);
         };
         let theta = self.lib.fine(recall, theta_prev, v)?;
-        let want = self.reference.fine(rc, &arr3(theta_prev), &arr4(v));
+        let (want, bound) = self.reference.fine(rc, &arr3(theta_prev), &arr4(v));
         for r in 0..3 {
-            let d = self.check("fine output (18)", None, r, theta[r], want[r], FLOOR_THETA);
+            let d = self.check(
+                "fine output (18)",
+                None,
+                r,
+                theta[r],
+                want[r],
+                FLOOR_THETA,
+                bound,
+            );
             self.dev.fine = self.dev.fine.max(d);
         }
         Ok(theta)
@@ -288,7 +311,21 @@ impl Pair {
         }
         self.learned += 1;
         self.skipped += usize::from(!applied);
-        self.compare_units(&self.lib.save_state());
+        let state = self.lib.save_state();
+        self.compare_units(&state);
+        if self.reference.params.cutoff > 0.0 {
+            self.reference.resync(
+                state
+                    .units
+                    .iter()
+                    .map(|u| RefUnit {
+                        w: u.w,
+                        theta: u.theta,
+                        a: [0, 1, 2].map(|r| [0, 1, 2, 3].map(|c| u.a[4 * r + c])),
+                    })
+                    .collect(),
+            );
+        }
         Ok(out)
     }
 
@@ -308,22 +345,29 @@ impl Pair {
                 self.reference.units.len()
             ));
         }
-        let mut dev = self.dev.clone();
-        for (i, (l, r)) in state.units.iter().zip(&self.reference.units).enumerate() {
+        let units = self.reference.units.clone();
+        let bounds = self.reference.bound.clone();
+        let (mut w, mut theta, mut a) = (self.dev.w, self.dev.theta, self.dev.a);
+        for (i, ((l, r), b)) in state.units.iter().zip(&units).zip(&bounds).enumerate() {
             for c in 0..4 {
-                dev.w = dev
-                    .w
-                    .max(self.check("w", Some(i), c, l.w[c], r.w[c], FLOOR_W));
+                w = w.max(self.check("w", Some(i), c, l.w[c], r.w[c], FLOOR_W, b.w));
             }
             for c in 0..3 {
-                let d = self.check("theta", Some(i), c, l.theta[c], r.theta[c], FLOOR_THETA);
-                dev.theta = dev.theta.max(d);
+                let d = self.check(
+                    "theta",
+                    Some(i),
+                    c,
+                    l.theta[c],
+                    r.theta[c],
+                    FLOOR_THETA,
+                    b.theta,
+                );
+                theta = theta.max(d);
             }
             for (k, &x) in l.a.iter().enumerate() {
-                let d = self.check("A", Some(i), k, x, r.a[k / 4][k % 4], FLOOR_A);
-                dev.a = dev.a.max(d);
+                a = a.max(self.check("A", Some(i), k, x, r.a[k / 4][k % 4], FLOOR_A, b.a));
             }
         }
-        self.dev = dev;
+        (self.dev.w, self.dev.theta, self.dev.a) = (w, theta, a);
     }
 }

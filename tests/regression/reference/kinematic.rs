@@ -96,8 +96,8 @@ fn toml_sched(name: &str, s: &Sched) -> String {
     }
 }
 
-/// The scenario text: the kinematic rig, `fine_moves` fine moves, the learner of `p` with
-/// `cutoff = 0`, and a +100 mm elongation of the tool segment before trial `elongate_at`.
+/// The scenario text: the kinematic rig, `fine_moves` fine moves, the learner of `p` (its
+/// `cutoff` and Fig. 9's scaling), and a +100 mm elongation of the tool segment before trial `elongate_at`.
 fn scenario_text(
     p: &Params,
     seed: u64,
@@ -122,9 +122,15 @@ fn scenario_text(
     let mut s = format!(
         "seed = {seed}\ntrials = {trials}\nfine_moves = {fine_moves}\nrig = \"kinematic\"\n\
          oracle = false\n\n[learner]\n{algorithm}output_learning = \"{scheme}\"\n\
-         t_max = {}\nmin_dv_px = {:?}\ncutoff = 0.0\n",
-        p.t_max, p.min_dv_px
+         t_max = {}\nmin_dv_px = {:?}\ncutoff = {:?}\n",
+        p.t_max, p.min_dv_px, p.cutoff
     );
+    if p.scale_lambda_with_n {
+        s += &format!(
+            "scale_lambda_with_n = true\nscale_lambda_final = {}\n",
+            p.scale_final
+        );
+    }
     s += &toml_sched("eps", &p.eps);
     s += &toml_sched("eps_prime", &p.eps_prime);
     s += &toml_sched(widths[0], &p.width);

@@ -1,7 +1,8 @@
 //! The differential test (issue 14, "honest tests"): a reference implementation of the paper's
 //! eqs. (2)-(21), written from the paper alone in `model.rs` (dense loops over every unit, no
 //! truncation, nothing shared with `src/learn`), run side by side with the library's learners
-//! built with `cutoff = 0`. Both get the same calls with the same data; the coarse output (16)
+//! built with `cutoff = 0`, and (issue 26) with the default `cutoff` and Fig. 9's
+//! `scale_lambda_with_n`. Both get the same calls with the same data; the coarse output (16)
 //! and every fine output (18) are compared as they are made, and after every learning step
 //! every unit's `w`, `θ` and `A` (read through `save_state()`), the winner and whether (9) was
 //! skipped. Every value must agree to `|a - b| <= 1e-9 · max(floor, |a|, |b|)`, with floor 1
@@ -14,6 +15,20 @@
 //! (20)-(21) and independent (`λ' = 0` / `σ' = 0`), 2000 trials each on the synthetic world;
 //! the neural gas (collective, 3 fine moves) and the SOM (tight cooperation) on the kinematic
 //! PUMA through the experiment loop, with a +100 mm elongation halfway.
+//!
+//! With the default `cutoff` (1e-6) the library skips the units of weight below it, so the
+//! values may differ by the updates it skipped: the comparison then allows, on top of the
+//! rounding tolerance, the truncation bound that the reference derives from its dense values
+//! (model.rs, "The truncation bound"), and compares step by step from the library's state.
+//! Cases: neural gas and SOM, collective and tight, on the synthetic world; Fig. 9's scaling
+//! (N = 500, both readings of `scale_lambda_final`, untruncated and truncated); the neural gas
+//! (N = 500, scaled) and the SOM (tight) on the kinematic PUMA. Measured: the largest relative
+//! deviations are 2e-7 to 3e-6 (`A`: 6e-6 to 2e-5); every value within its allowance. A library
+//! that truncates a thousand times more than its cutoff says (`1/cutoff` read as
+//! `1/(1000 cutoff)` in `rank_count` or `lattice_limit`, src/learn/weights.rs) fails the
+//! truncated cases of its learner at the first coarse output (relative deviation 4e-5 to 2e-4,
+//! bound 1e-8 to 9e-7); input updates cut at three quarters of their ranks fail every neural-gas
+//! case after one step.
 //!
 //! # What it catches
 //!
@@ -110,6 +125,92 @@ fn reference_neural_gas_collective_kinematic_puma() {
 fn reference_som_tight_cooperation_kinematic_puma() {
     let p = kinematic::puma(Kind::Som { lattice: [8, 6, 5] }, Scheme::Tight);
     kinematic::agrees("PUMA, SOM, tight cooperation", p, 32, 2000, 1);
+}
+
+/// The library's default `cutoff`, read from its default configuration: the truncated cases
+/// below compare what the figures' runs use.
+fn default_cutoff() -> f64 {
+    visuomotor::learn::NeuralGasConfig::default().cutoff
+}
+
+/// The default truncation on the synthetic world: the dense reference and the library with
+/// `cutoff` 1e-6 agree within the truncation bound (model.rs, "The truncation bound") for both
+/// learners and both output schemes.
+#[test]
+fn reference_with_the_default_cutoff_synthetic() {
+    assert_eq!(
+        visuomotor::learn::ExtendedSomConfig::default().cutoff,
+        default_cutoff()
+    );
+    let cases = [
+        (
+            "neural gas, collective, default cutoff",
+            synthetic::neural_gas(Scheme::Collective, Sched::until(25.0, 1.2, 1000), IMAGES),
+        ),
+        (
+            "neural gas, tight cooperation, default cutoff",
+            synthetic::neural_gas(Scheme::Tight, Sched::until(25.0, 1.2, 1000), IMAGES),
+        ),
+        (
+            "SOM, collective, default cutoff",
+            synthetic::som(Scheme::Collective, Sched::until(2.0, 0.5, 1000), IMAGES),
+        ),
+        (
+            "SOM, tight cooperation, default cutoff",
+            synthetic::som(Scheme::Tight, Sched::until(2.0, 0.5, 1000), IMAGES),
+        ),
+    ];
+    for (seed, (name, mut p)) in (51..).zip(cases) {
+        p.cutoff = default_cutoff();
+        synthetic::agrees(name, p, seed);
+    }
+}
+
+/// Fig. 9's scaling of `λ`, `λ'` with the number of units (`scale_lambda_with_n`, both readings
+/// of `scale_lambda_final`), at N = 500 (so the factor is 5/3), untruncated and with the default
+/// cutoff. The SOM has no such key (its widths are lattice distances).
+#[test]
+fn reference_with_lambda_scaled_with_n_synthetic() {
+    for (seed, scale_final) in (61..).zip([true, false]) {
+        for cutoff in [0.0, default_cutoff()] {
+            let mut p =
+                synthetic::neural_gas(Scheme::Collective, Sched::until(25.0, 1.2, 1000), IMAGES);
+            p.kind = Kind::NeuralGas { units: 500 };
+            p.scale_lambda_with_n = true;
+            p.scale_final = scale_final;
+            p.cutoff = cutoff;
+            let name = format!(
+                "neural gas N = 500, scale_lambda_with_n, scale_lambda_final = {scale_final}, \
+                 cutoff {cutoff:e}"
+            );
+            synthetic::agrees(&name, p, seed);
+        }
+    }
+}
+
+/// The figures' configuration on the kinematic PUMA through the experiment loop: the default
+/// cutoff, and for the neural gas Fig. 9's scaling at N = 500.
+#[test]
+fn reference_with_the_default_cutoff_kinematic_puma() {
+    let mut ng = kinematic::puma(Kind::NeuralGas { units: 500 }, Scheme::Collective);
+    ng.cutoff = default_cutoff();
+    ng.scale_lambda_with_n = true;
+    kinematic::agrees(
+        "PUMA, neural gas N = 500, scaled, default cutoff",
+        ng,
+        71,
+        2000,
+        3,
+    );
+    let mut som = kinematic::puma(Kind::Som { lattice: [8, 6, 5] }, Scheme::Tight);
+    som.cutoff = default_cutoff();
+    kinematic::agrees(
+        "PUMA, SOM, tight cooperation, default cutoff",
+        som,
+        72,
+        2000,
+        1,
+    );
 }
 
 /// The comparison sees the wiring: the library given the reference's parameters with two of

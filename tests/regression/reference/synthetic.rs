@@ -26,6 +26,9 @@ pub fn neural_gas(scheme: Scheme, lambda_prime: Sched, input_box: ([f64; 4], [f6
         input_box,
         output_box: (world.theta_min, world.theta_max),
         jacobian: 2e-3,
+        cutoff: 0.0,
+        scale_lambda_with_n: false,
+        scale_final: true,
     }
 }
 
@@ -46,6 +49,9 @@ pub fn som(scheme: Scheme, sigma_prime: Sched, input_box: ([f64; 4], [f64; 4])) 
         input_box,
         output_box: (world.theta_min, world.theta_max),
         jacobian: 2e-3,
+        cutoff: 0.0,
+        scale_lambda_with_n: false,
+        scale_final: true,
     }
 }
 
