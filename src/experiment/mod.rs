@@ -28,6 +28,7 @@
 //! | `policy.rs` | the [`Policy`] trait: the one extension point, what drives the arm ([`Truth`], [`FirstLook`], [`Next`], [`Learned`]) |
 //! | `learner_policy.rs` | [`LearnerPolicy`]: a learner as the policy; [`FrozenPolicy`], its frozen copy |
 //! | `oracle.rs` | [`oracle::Oracle`]: the baseline that knows the true geometry |
+//! | `broyden.rs` | [`Broyden`]: uncalibrated visual servoing, `[policy] kind = "broyden"` |
 //! | `evaluation.rs` | the held-out evaluation of `[evaluation]`: [`evaluate`], `eval.csv` |
 //! | `observer.rs` | the [`TrialObserver`] hook, [`NoObserver`], [`OnTrial`] |
 //! | `disturbance.rs` | [`Disturbances`]: the scenario's events at a trial, put into the cameras |
@@ -40,6 +41,7 @@
 //! | `error.rs` | [`ExperimentError`], [`PolicyError`], [`ObserveError`], [`DisturbanceError`] |
 //! | `output/` | [`output`]: the results files, the records and statuses, the moving averages, the summary |
 
+mod broyden;
 mod disturbance;
 mod error;
 mod evaluation;
@@ -57,6 +59,7 @@ mod stream;
 mod table;
 mod trial;
 
+pub use broyden::{Broyden, BroydenError, broyden_update};
 pub use disturbance::Disturbances;
 pub use error::{DisturbanceError, ExperimentError, ObserveError, PolicyError};
 pub use evaluation::{

@@ -1,7 +1,7 @@
 //! What turns what the cameras see into joint commands in retrieve mode: the [`Policy`] trait,
 //! the one extension point of the split-brain loop. Every way of moving the arm is a policy:
-//! the learners (through [`super::LearnerPolicy`]), the oracle ([`super::oracle::Oracle`]), a
-//! baseline or a learner of one's own, written in Rust outside this crate or in Python.
+//! the learners (through [`super::LearnerPolicy`]), the oracle ([`super::oracle::Oracle`]),
+//! uncalibrated visual servoing ([`super::Broyden`]), a baseline or a learner of one's own, written in Rust outside this crate or in Python.
 
 use super::error::PolicyError;
 use crate::camera::StereoCameras;
@@ -69,7 +69,8 @@ pub struct Learned {
 /// 1. [`Policy::coarse`] once, with the target as the cameras saw it, `u_target` (the coarse
 ///    move (16)), and the [`FirstLook`] if the policy asked for one;
 /// 2. [`Policy::fine`] once per fine move `n = 1..=fine_moves` with the previous command and
-///    where the lamp was seen after it (18), until it answers [`Next::Stop`];
+///    where the lamp was seen after it (18), until it answers [`Next::Stop`]; after the last
+///    fine move, [`Policy::last_look`] with where the lamp was seen after it;
 /// 3. [`Policy::learn`] with the trial's data (`u_target`, θ0, v0, θ1, v1: eq. 8) once fine
 ///    move 1 has been made and seen.
 ///
@@ -121,6 +122,15 @@ pub trait Policy {
         v_prev: &Vector4<f64>,
         truth: &Truth,
     ) -> Result<Next, PolicyError>;
+
+    /// Where the cameras saw the lamp after the trial's last move, `v` after the command
+    /// `theta`, when the trial made all its `fine_moves` (a policy that ended them with
+    /// [`Next::Stop`] saw its last look in that call). Called before [`Policy::learn`]; the
+    /// loop looks after every move anyway, so this draws nothing. Default: nothing (a policy
+    /// that updates after every move, such as Broyden's servo, uses it).
+    fn last_look(&mut self, theta: &Joints, v: &Vector4<f64>) {
+        let _ = (theta, v);
+    }
 
     /// The learning step with the trial's data (eq. 8); `None` for a policy that does not
     /// learn (or did not, this trial).

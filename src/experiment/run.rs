@@ -20,6 +20,7 @@ mod resume;
 pub use checkpoint::{AveragesState, CHECKPOINT_FILE, CHECKPOINT_SCHEMA_VERSION, Checkpoint};
 pub use resume::{checkpoint_trial, scenario_of};
 
+use super::broyden::Broyden;
 use super::error::ExperimentError;
 use super::learner_policy::LearnerPolicy;
 use super::observer::TrialObserver;
@@ -28,7 +29,7 @@ use super::output::RunSummary;
 use super::policy::Policy;
 use super::stream::{Stream, stream_seed};
 use crate::learn;
-use crate::scenario::ResolvedScenario;
+use crate::scenario::{PolicySection, ResolvedScenario};
 use pass::Pass;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -179,12 +180,12 @@ impl<'r, 'o> Run<'r, 'o> {
             });
         }
         // The policy's pass, or its summary if it had finished.
-        let mut own;
+        let mut own: Box<dyn Policy>;
         let policy: &mut dyn Policy = match policy {
             Some(p) => p,
             None => {
-                own = scenario_learner(scn, cp.as_ref())?;
-                &mut own
+                own = scenario_policy(scn, cp.as_ref())?;
+                own.as_mut()
             }
         };
         if let Some(cp) = &cp {
@@ -236,6 +237,17 @@ impl<'r, 'o> Run<'r, 'o> {
 
 /// The scenario's `[learner]` as the run's policy: built from the learner stream of the seed,
 /// or from `[learner] from`; on resume, from the checkpoint's state (put back by [`restore`]).
+/// The scenario's own policy: its `[policy]` if it has one, else its `[learner]`.
+fn scenario_policy(
+    scn: &ResolvedScenario,
+    cp: Option<&Checkpoint>,
+) -> Result<Box<dyn Policy>, ExperimentError> {
+    Ok(match &scn.policy {
+        Some(PolicySection::Broyden(c)) => Box::new(Broyden::new(c.clone())),
+        None => Box::new(scenario_learner(scn, cp)?),
+    })
+}
+
 fn scenario_learner(
     scn: &ResolvedScenario,
     cp: Option<&Checkpoint>,

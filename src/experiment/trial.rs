@@ -394,6 +394,10 @@ impl TrialContext<'_> {
             }
             theta_prev = theta_n;
             v_prev = v_n;
+            if n == self.scn.fine_moves {
+                // Every move made and seen: the policy gets the last look.
+                self.policy.last_look(&theta_prev, &v_prev);
+            }
         }
         Ok(first)
     }

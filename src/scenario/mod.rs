@@ -12,6 +12,8 @@
 //! - [`RigKind`] (`kind.rs`): which arm.
 //! - [`LearnerSection`] (`learner.rs`): `[learner]`, the learner's configuration and
 //!   [`OnRejected`], what a trial does with a refused command.
+//! - [`PolicySection`], [`BroydenConfig`] (`policy.rs`): `[policy]`, a built-in policy that is
+//!   not a learner (uncalibrated visual servoing), run instead of `[learner]`.
 //! - [`Evaluation`], [`Figures`] (`evaluation.rs`): `[evaluation]`, the held-out measurement
 //!   during a run; `[figures]`, the seeds of `visuomotor figures`.
 //! - [`Event`] (`event.rs`): timed events on the trial or the learning-step clock ([`When`]).
@@ -31,6 +33,7 @@ mod event;
 mod kind;
 mod learner;
 mod plan;
+mod policy;
 mod resolved;
 mod span;
 mod spec;
@@ -43,6 +46,7 @@ pub use event::{Clock, Event, Now, When};
 pub use kind::RigKind;
 pub use learner::{LearnerSection, OnRejected};
 pub use plan::{PlanError, SweepPlan, SweepPoint, value_text};
+pub use policy::{BroydenConfig, PolicySection};
 pub use resolved::ResolvedScenario;
 pub use span::{key_location, line_col};
 pub use spec::Scenario;

@@ -6,6 +6,7 @@ use super::evaluation::{Evaluation, Figures};
 use super::event::{Event, WrittenEvents, timing_error};
 use super::kind::RigKind;
 use super::learner::LearnerSection;
+use super::policy::PolicySection;
 use super::span::line_col;
 use super::sweep::Sweep;
 use crate::camera::StereoConfig;
@@ -47,6 +48,10 @@ pub struct Scenario {
     pub checkpoint_every: usize,
     /// `[learner]`: the algorithm, its parameters, and what a trial does with a refused command.
     pub learner: LearnerSection,
+    /// `[policy]`: a built-in policy that is not a learner (`kind = "broyden"`), run instead of
+    /// `[learner]` (whose `on_rejected` still applies). Absent: the scenario runs its learner.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub policy: Option<PolicySection>,
     pub cameras: StereoConfig,
     pub safety: SafetyConfig,
     pub sampler: SamplerConfig,
@@ -82,6 +87,7 @@ impl Default for Scenario {
             snapshots: Vec::new(),
             checkpoint_every: 100,
             learner: LearnerSection::default(),
+            policy: None,
             cameras: StereoConfig::default(),
             safety: SafetyConfig::default(),
             sampler: SamplerConfig::default(),
@@ -204,6 +210,20 @@ impl Scenario {
             }
             other => ConfigError::new("learner", other),
         })?;
+        if let Some(p) = &self.policy {
+            p.validate().map_err(|e| e.under("policy"))?;
+            if !self.return_to_rest {
+                return Err(ConfigError::new(
+                    "return_to_rest",
+                    format!(
+                        "must be true with [policy] kind = \"{}\": the servo starts every trial \
+                         at the rest pose and looks at the lamp there, so that no trial starts at \
+                         its own target",
+                        p.kind()
+                    ),
+                ));
+            }
+        }
         self.cameras.validate().map_err(|e| e.under("cameras"))?;
         self.safety.validate().map_err(|e| e.under("safety"))?;
         self.sampler.validate().map_err(|e| e.under("sampler"))?;
