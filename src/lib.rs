@@ -26,10 +26,10 @@
 //! | [`camera`] | pinhole cameras, lamp rendering, occlusion, the paper's detector, disturbances | robot, validate |
 //! | [`learn`] | neural gas and extended SOM of local linear maps (eqs. 1-21), the `Learner` trait | - |
 //! | [`scenario`] | the scenario file (TOML), its defaults and checks, errors with line and column | camera, hardware, learn, robot, safety, sim (the configuration types of these), validate |
-//! | [`experiment`] | the split-brain loop, the `Policy` and `TrialObserver` traits, results files, the oracle | camera, hardware, learn, rig, robot, safety, scenario, sim, stats, validate |
+//! | [`experiment`] | the split-brain loop, the `Policy` and `TrialObserver` traits, results files, the oracle, the Broyden servo | camera, hardware, learn, rig, robot, safety, scenario, sim, stats, validate |
 //! | [`viz`] | Rerun logging, an observer of the experiment (reads state, never changes it) | camera, experiment, learn, rig, robot, safety, scenario |
 //! | [`report`] | plots and the paper-vs-measured tables, from results files only | experiment (its result types), stats |
-//! | [`study`] | sets of runs: the figure scenarios and the Fig. 5 test move, then the report | camera, experiment, report, rig, robot, safety, scenario, sim |
+//! | [`study`] | sets of runs: the figure scenarios and the Fig. 5 test move, then the report; the benchmark of policies over a suite | camera, experiment, learn, report, rig, robot, safety, scenario, sim, stats |
 //!
 //! The `visuomotor` binary (`src/bin/visuomotor/`) is a thin shell over these: one module per
 //! subcommand, the progress display one more observer of the run.

@@ -243,10 +243,10 @@ impl Broyden {
                     self.j = Some(Matrix4x3::from_fn(|r, k| c[k][r]));
                 }
             }
-        } else if let (Some(j), Some((theta_last, v_last))) = (self.j.as_mut(), self.last) {
-            if broyden_update(j, &(theta - theta_last), &(v - v_last), self.config.rate) {
-                self.updates += 1;
-            }
+        } else if let (Some(j), Some((theta_last, v_last))) = (self.j.as_mut(), self.last)
+            && broyden_update(j, &(theta - theta_last), &(v - v_last), self.config.rate)
+        {
+            self.updates += 1;
         }
         self.last = Some((*theta, *v));
     }
@@ -254,10 +254,10 @@ impl Broyden {
     /// The next move from `theta` where the lamp is seen at `v`: an exploratory one, the
     /// stop within the tolerance, or the servo's step.
     fn next_from(&mut self, theta: &Joints, v: &Vector4<f64>) -> Result<Next, PolicyError> {
-        if self.j.is_none() {
-            if let Some(q) = self.explore_next() {
-                return Ok(Next::Move(q));
-            }
+        if self.j.is_none()
+            && let Some(q) = self.explore_next()
+        {
+            return Ok(Next::Move(q));
         }
         let u = self
             .u_target

@@ -1,15 +1,22 @@
-//! Studies: sets of runs made for one purpose, here the paper's figures. A study runs the
+//! Studies: sets of runs made for one purpose: the paper's figures, the benchmark. A study runs the
 //! scenarios through `experiment` (and the Fig. 5 test move on the simulator) and hands the
 //! results files to `report`, which only reads them.
 //!
 //! - `figures.rs`: the figure study ([`figures`], [`FigureOptions`]).
 //! - `testmove.rs`: the Fig. 5 test move on the rapier arm ([`test_move`], [`figure5`]).
+//! - `benchmark.rs`: the benchmark of policies over a suite of scenarios and seeds
+//!   ([`benchmark`], [`Suite`]).
 //! - `error.rs`: [`StudyError`], [`TestMoveError`].
 
+mod benchmark;
 mod error;
 mod figures;
 mod testmove;
 
+pub use benchmark::{
+    BenchmarkResult, POLICIES, Policy as BenchmarkPolicy, RunMetrics, Suite, SuiteError, benchmark,
+    measure,
+};
 pub use error::{BoxedError, StudyError, TestMoveError};
 pub use figures::{FigureOptions, figures, seed_root, study_seeds};
 pub use testmove::{default_centre, figure5, test_move, test_move_with};

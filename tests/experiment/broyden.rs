@@ -29,6 +29,7 @@ struct Trace {
     errors_mm: Vec<f64>,
 }
 
+#[allow(clippy::too_many_arguments)]
 /// Drives `policy` for up to `moves` moves from `start` toward the lamp position `p_target`
 /// seen at `u_target`, on `rig` (moved through the safety check) with `cams`.
 fn drive(

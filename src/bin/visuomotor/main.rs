@@ -6,6 +6,7 @@
 //!
 //! Each subcommand is a `clap::Args` struct and a `run` function in its own module.
 
+mod benchmark;
 mod check;
 mod collect;
 mod conformance;
@@ -49,6 +50,9 @@ enum Command {
     Collect(collect::CollectArgs),
     /// Run the figure scenarios and write the paper's figures (PNG, SVG) and report.md.
     Figures(figures::FiguresArgs),
+    /// Run every scenario of a suite with every policy and seed and write benchmark.csv,
+    /// runs.csv and benchmark.md (tables with 95% intervals over the seeds).
+    Benchmark(benchmark::BenchmarkArgs),
     /// Validate a scenario file and print it with every default filled in; say what a run
     /// needs of the memory, with a warning if this machine cannot hold it.
     Check(check::CheckArgs),
@@ -87,6 +91,7 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Run(args) => run::run(args),
         Command::Collect(args) => collect::run(args),
         Command::Figures(args) => figures::run(args),
+        Command::Benchmark(args) => benchmark::run(args),
         Command::Check(args) => check::run(args),
         Command::Pose(args) => pose::run(args),
         Command::Snapshot(args) => snapshot::run(args),

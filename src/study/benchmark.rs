@@ -1,0 +1,493 @@
+//! The benchmark study (`visuomotor benchmark SUITE --out DIR`): every scenario of a suite run
+//! with every policy and every seed, and the metrics of each (scenario, policy) over the seeds,
+//! each as the mean and its 95% Student-t interval ([`crate::stats::mean_ci95`]).
+//!
+//! A suite file (TOML):
+//!
+//! ```toml
+//! scenarios = ["../scenarios/fig7-neural-gas.toml"]  # relative to the suite file
+//! policies = ["neural_gas", "extended_som", "broyden", "oracle"]
+//! seeds = [1, 2, 3, 4]
+//! trials = 1000                                       # optional: overrides every scenario's
+//! ```
+//!
+//! Every policy of a (scenario, seed) runs the scenario with that seed, so it sees the same
+//! targets, the same camera noise and the same move budget (the scenario's `1 + fine_moves`);
+//! the held-out test targets are the evaluation's (seeded apart), the same for all. A scenario
+//! without `[evaluation]` gets one (every quarter of its trials, 200 targets). How a policy is
+//! put into a scenario ([`Policy::fit`]): `neural_gas` / `extended_som` run the scenario's
+//! `[learner]` if it is of that algorithm, else the algorithm's defaults (the paper's), keeping
+//! `on_rejected`; `broyden` runs `[policy] kind = "broyden"` (the scenario's keys if it has the
+//! table, else the defaults); `oracle` runs the oracle alone. A suite whose policy does not fit a
+//! scenario (the servo needs `return_to_rest = true`) is refused before anything runs.
+//!
+//! The runs go to `DIR/runs/<scenario>/<policy>/seed=<seed>/` with the usual files, in parallel
+//! (rayon); a run already finished there is read, not run again, and an interrupted one goes on
+//! from its checkpoint, so the command resumes after an interruption. Then `benchmark.csv` (a row
+//! per (scenario, policy): each metric's mean, interval and count), `runs.csv` (a row per run)
+//! and `benchmark.md` (a table per metric: scenarios as rows, policies as columns).
+//!
+//! The metrics of one run ([`RunMetrics`]):
+//! - `heldout_first_mm`, `heldout_last_mm`: the held-out mean error after the first move (the
+//!   coarse move) and after the last one, at the run's last evaluation (its end);
+//! - `moves_to_2mm`: the median over the last quarter of the trials of the number of moves
+//!   after which the lamp was within 2 mm of the target (a trial that never got there, or
+//!   failed, counts as one more than its budget, so the median says "not within the budget"
+//!   as `1 + fine_moves + 1`);
+//! - `recovery1`, `recovery2`, ...: after each event, the `recovery_steps` of `summary.json`,
+//!   learning steps for the learners, completed trials for the policies that do not learn (their
+//!   clock; docs/scenarios.md); empty when it did not recover within the run;
+//! - `failed_trials`, `adjusted_trials`: trials that did not end `ok`, trials whose commands
+//!   were clamped or stopped short (`executed`);
+//! - `wall_ms_per_trial`: the one measure that differs between machines, reported apart.
+
+use super::StudyError;
+use crate::experiment::oracle::Oracle;
+use crate::experiment::{Run, RunSummary};
+use crate::learn::{ExtendedSomConfig, LearnerConfig, NeuralGasConfig};
+use crate::report::{Eval, Trials};
+use crate::scenario::{BroydenConfig, Evaluation, PolicySection, Scenario, line_col};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+/// A policy of the benchmark.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Policy {
+    NeuralGas,
+    ExtendedSom,
+    Broyden,
+    Oracle,
+}
+
+/// The names a suite can give, in the order of the tables.
+pub const POLICIES: [&str; 4] = ["neural_gas", "extended_som", "broyden", "oracle"];
+
+impl Policy {
+    /// The policy of a suite's name.
+    pub fn from_name(name: &str) -> Option<Policy> {
+        Some(match name {
+            "neural_gas" => Policy::NeuralGas,
+            "extended_som" => Policy::ExtendedSom,
+            "broyden" => Policy::Broyden,
+            "oracle" => Policy::Oracle,
+            _ => return None,
+        })
+    }
+
+    /// Its name in the suite and the outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Policy::NeuralGas => "neural_gas",
+            Policy::ExtendedSom => "extended_som",
+            Policy::Broyden => "broyden",
+            Policy::Oracle => "oracle",
+        }
+    }
+
+    /// The scenario this policy runs for `scn` with `seed` (and `trials`, if given); the
+    /// reason, if it does not fit.
+    pub fn fit(self, scn: &Scenario, seed: u64, trials: Option<usize>) -> Result<Scenario, String> {
+        let mut s = scn.clone();
+        s.seed = seed;
+        if let Some(t) = trials {
+            s.trials = t;
+        }
+        s.sweep = None;
+        s.figures = None;
+        s.oracle = false;
+        if s.evaluation.is_none() {
+            s.evaluation = Some(Evaluation {
+                every: (s.trials / 4).max(1),
+                targets: 200,
+                ..Evaluation::default()
+            });
+        }
+        match self {
+            Policy::NeuralGas => {
+                s.policy = None;
+                if !matches!(s.learner.config, LearnerConfig::NeuralGas(_)) {
+                    s.learner.config = LearnerConfig::NeuralGas(NeuralGasConfig::default());
+                    s.learner.from = None;
+                }
+            }
+            Policy::ExtendedSom => {
+                s.policy = None;
+                if !matches!(s.learner.config, LearnerConfig::ExtendedSom(_)) {
+                    s.learner.config = LearnerConfig::ExtendedSom(ExtendedSomConfig::default());
+                    s.learner.from = None;
+                }
+            }
+            Policy::Broyden => {
+                if s.policy.is_none() {
+                    s.policy = Some(PolicySection::Broyden(BroydenConfig::default()));
+                }
+            }
+            Policy::Oracle => s.policy = None,
+        }
+        s.validate().map_err(|e| e.to_string())?;
+        Ok(s)
+    }
+}
+
+/// The suite as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SuiteFile {
+    scenarios: Vec<String>,
+    policies: Vec<String>,
+    seeds: Vec<u64>,
+    #[serde(default)]
+    trials: Option<usize>,
+}
+
+/// A suite, read and checked: every scenario loads, every policy is known and fits every
+/// scenario.
+#[derive(Debug, Clone)]
+pub struct Suite {
+    pub path: PathBuf,
+    /// The scenario files (as given, resolved against the suite's folder) and their scenarios.
+    pub scenarios: Vec<(PathBuf, Scenario)>,
+    pub policies: Vec<Policy>,
+    pub seeds: Vec<u64>,
+    pub trials: Option<usize>,
+}
+
+/// A suite that cannot be run: the file, the entry, what is wrong.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {entry}: {problem}", path.display())]
+pub struct SuiteError {
+    pub path: PathBuf,
+    /// The entry (`scenarios[1]`, `policies[0]`, `seeds`, or the TOML position).
+    pub entry: String,
+    pub problem: String,
+}
+
+impl Suite {
+    /// Read and check the suite at `path`; nothing runs.
+    pub fn load(path: &Path) -> Result<Suite, SuiteError> {
+        let err = |entry: String, problem: String| SuiteError {
+            path: path.to_path_buf(),
+            entry,
+            problem,
+        };
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| err("the file".into(), format!("cannot be read: {e}")))?;
+        let file: SuiteFile = toml::from_str(&text).map_err(|e| {
+            let at = e
+                .span()
+                .map(|s| line_col(&text, s.start))
+                .map_or("the file".to_string(), |(l, c)| format!("{l}:{c}"));
+            err(at, e.message().trim().to_string())
+        })?;
+        if file.scenarios.is_empty() || file.policies.is_empty() || file.seeds.is_empty() {
+            return Err(err(
+                "scenarios, policies, seeds".into(),
+                "each must list at least one".into(),
+            ));
+        }
+        if file.trials == Some(0) {
+            return Err(err("trials".into(), "must be at least 1".into()));
+        }
+        let mut policies = Vec::new();
+        for (i, name) in file.policies.iter().enumerate() {
+            let p = Policy::from_name(name).ok_or_else(|| {
+                err(
+                    format!("policies[{i}]"),
+                    format!("unknown policy `{name}` (known: {})", POLICIES.join(", ")),
+                )
+            })?;
+            if policies.contains(&p) {
+                return Err(err(format!("policies[{i}]"), format!("`{name}` twice")));
+            }
+            policies.push(p);
+        }
+        let dir = path.parent().unwrap_or(Path::new(""));
+        let mut scenarios = Vec::new();
+        let mut names = std::collections::BTreeSet::new();
+        for (i, rel) in file.scenarios.iter().enumerate() {
+            let p = dir.join(rel);
+            let scn =
+                Scenario::load(&p).map_err(|e| err(format!("scenarios[{i}]"), e.to_string()))?;
+            if !names.insert(scn.name.clone()) {
+                return Err(err(
+                    format!("scenarios[{i}]"),
+                    format!(
+                        "a second scenario named `{}` (their folders would clash)",
+                        scn.name
+                    ),
+                ));
+            }
+            for pol in &policies {
+                pol.fit(&scn, file.seeds[0], file.trials)
+                    .map_err(|problem| {
+                        err(
+                            format!("scenarios[{i}] with policy `{}`", pol.name()),
+                            format!("{}: {problem}", p.display()),
+                        )
+                    })?;
+            }
+            scenarios.push((p, scn));
+        }
+        Ok(Suite {
+            path: path.to_path_buf(),
+            scenarios,
+            policies,
+            seeds: file.seeds,
+            trials: file.trials,
+        })
+    }
+
+    /// Every run of the suite: (scenario index, policy, seed), scenarios slowest, seeds fastest.
+    pub fn runs(&self) -> Vec<(usize, Policy, u64)> {
+        let mut v = Vec::new();
+        for i in 0..self.scenarios.len() {
+            for &p in &self.policies {
+                for &s in &self.seeds {
+                    v.push((i, p, s));
+                }
+            }
+        }
+        v
+    }
+
+    /// The folder of one run under `out`.
+    pub fn run_dir(&self, out: &Path, scenario: usize, policy: Policy, seed: u64) -> PathBuf {
+        out.join("runs")
+            .join(&self.scenarios[scenario].1.name)
+            .join(policy.name())
+            .join(format!("seed={seed}"))
+    }
+}
+
+/// The metrics of one run (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunMetrics {
+    pub heldout_first_mm: Option<f64>,
+    pub heldout_last_mm: Option<f64>,
+    pub moves_to_2mm: Option<f64>,
+    pub recovery: Vec<Option<f64>>,
+    pub failed_trials: f64,
+    pub adjusted_trials: f64,
+    pub wall_ms_per_trial: f64,
+}
+
+/// Runs one run of the suite (or reads it, if it finished before) and measures it.
+fn run_one(
+    suite: &Suite,
+    out: &Path,
+    (i, policy, seed): (usize, Policy, u64),
+    stop: &AtomicBool,
+) -> Result<RunMetrics, StudyError> {
+    let (path, scn) = &suite.scenarios[i];
+    let label = format!("{} seed={seed}", policy.name());
+    let fail = |e: Box<dyn std::error::Error + Send + Sync>| StudyError::Run {
+        scenario: path.display().to_string(),
+        label: label.clone(),
+        source: e,
+    };
+    let run = policy
+        .fit(scn, seed, suite.trials)
+        .map_err(|e| fail(e.into()))?
+        .resolve();
+    let dir = suite.run_dir(out, i, policy, seed);
+    let resume = dir.join(crate::experiment::CHECKPOINT_FILE).exists();
+    let mut oracle = Oracle::new();
+    let mut builder = Run::new(&run).out(&dir).oracle(false).stop_when(stop);
+    if policy == Policy::Oracle {
+        builder = builder.policy(&mut oracle);
+    }
+    if resume {
+        builder = builder.resume();
+    }
+    let result = builder.start().map_err(|e| fail(e.into()))?;
+    if result.summary.interrupted {
+        return Err(fail("interrupted: run the benchmark again to go on".into()));
+    }
+    measure(&dir, &result.summary).map_err(|e| fail(e.into()))
+}
+
+/// The metrics of a finished run in `dir` with its summary.
+pub fn measure(dir: &Path, s: &RunSummary) -> Result<RunMetrics, crate::report::ReportError> {
+    let trials = Trials::read(&dir.join("trials.csv"))?;
+    let eval = Eval::read(&dir.join("eval.csv"))?;
+    let last = eval.rows.last();
+    let heldout = |m: usize| last.and_then(|r| r.moves.get(m)).and_then(|m| m.mean);
+    let budget = 1 + trials.fine_moves;
+    let from = trials.rows.len() - trials.rows.len() / 4;
+    let mut moves: Vec<f64> = trials.rows[from..]
+        .iter()
+        .map(|r| {
+            let errs = std::iter::once(r.coarse).chain(r.fine.iter().copied());
+            let at = errs
+                .enumerate()
+                .find(|(_, e)| e.is_some_and(|e| e <= 2.0))
+                .map(|(k, _)| k + 1);
+            match (r.ok(), at) {
+                (true, Some(k)) => k as f64,
+                _ => (budget + 1) as f64,
+            }
+        })
+        .collect();
+    moves.sort_by(f64::total_cmp);
+    let median = crate::stats::quantile(&moves, 0.5, crate::stats::Rule::Rounded);
+    Ok(RunMetrics {
+        heldout_first_mm: heldout(0),
+        heldout_last_mm: heldout(trials.fine_moves),
+        moves_to_2mm: median,
+        recovery: s
+            .events
+            .iter()
+            .map(|e| e.recovery_steps.map(|r| r as f64))
+            .collect(),
+        failed_trials: (s.trials_done - s.ok_trials) as f64,
+        adjusted_trials: trials.rows.iter().filter(|r| r.adjusted()).count() as f64,
+        wall_ms_per_trial: s.wall_time_s * 1e3 / s.trials_done.max(1) as f64,
+    })
+}
+
+/// The metric columns, in order, for `events` events.
+fn metric_names(events: usize) -> Vec<String> {
+    let mut v: Vec<String> = ["heldout_first_mm", "heldout_last_mm", "moves_to_2mm"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    v.extend((1..=events).map(|k| format!("recovery{k}")));
+    v.extend(
+        ["failed_trials", "adjusted_trials", "wall_ms_per_trial"]
+            .iter()
+            .map(|s| s.to_string()),
+    );
+    v
+}
+
+fn values(m: &RunMetrics, events: usize) -> Vec<Option<f64>> {
+    let mut v = vec![m.heldout_first_mm, m.heldout_last_mm, m.moves_to_2mm];
+    v.extend((0..events).map(|k| m.recovery.get(k).copied().flatten()));
+    v.extend([
+        Some(m.failed_trials),
+        Some(m.adjusted_trials),
+        Some(m.wall_ms_per_trial),
+    ]);
+    v
+}
+
+fn num(x: Option<f64>) -> String {
+    x.map(|v| format!("{v:.4}")).unwrap_or_default()
+}
+
+/// What `benchmark` made: the metrics of every run, in [`Suite::runs`] order.
+pub struct BenchmarkResult {
+    pub runs: Vec<((usize, Policy, u64), RunMetrics)>,
+}
+
+/// Run (or read) every run of `suite` into `out`, then write `runs.csv`, `benchmark.csv` and
+/// `benchmark.md` there.
+pub fn benchmark(
+    suite: &Suite,
+    out: &Path,
+    stop: &AtomicBool,
+) -> Result<BenchmarkResult, StudyError> {
+    std::fs::create_dir_all(out).map_err(|source| StudyError::CreateDir {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    use rayon::prelude::*;
+    let runs: Vec<_> = suite
+        .runs()
+        .into_par_iter()
+        .map(|r| run_one(suite, out, r, stop).map(|m| (r, m)))
+        .collect::<Result<_, _>>()?;
+    let result = BenchmarkResult { runs };
+    let events = result
+        .runs
+        .iter()
+        .map(|(_, m)| m.recovery.len())
+        .max()
+        .unwrap_or(0);
+    let names = metric_names(events);
+    let write = |name: &str, text: String| {
+        let path = out.join(name);
+        crate::experiment::output::write_atomic(&path, text.as_bytes())
+            .map_err(|source| StudyError::Write { path, source })
+    };
+    // runs.csv
+    let mut csv = format!("scenario,policy,seed,{}\n", names.join(","));
+    for ((i, p, seed), m) in &result.runs {
+        let v: Vec<String> = values(m, events).into_iter().map(num).collect();
+        csv += &format!(
+            "{},{},{seed},{}\n",
+            suite.scenarios[*i].1.name,
+            p.name(),
+            v.join(",")
+        );
+    }
+    write("runs.csv", csv)?;
+    // benchmark.csv and benchmark.md
+    let mut head = String::from("scenario,policy,seeds");
+    for n in &names {
+        head += &format!(",{n}_mean,{n}_ci95_lo,{n}_ci95_hi,{n}_n");
+    }
+    let mut csv = head + "\n";
+    let mut cells: Vec<Vec<Vec<String>>> =
+        vec![vec![Vec::new(); names.len()]; suite.scenarios.len()];
+    for (i, (_, scn)) in suite.scenarios.iter().enumerate() {
+        for &p in &suite.policies {
+            let of: Vec<Vec<Option<f64>>> = result
+                .runs
+                .iter()
+                .filter(|((si, pp, _), _)| *si == i && *pp == p)
+                .map(|(_, m)| values(m, events))
+                .collect();
+            let mut row = format!("{},{},{}", scn.name, p.name(), of.len());
+            for (k, cell) in cells[i].iter_mut().enumerate() {
+                let have: Vec<f64> = of.iter().filter_map(|v| v[k]).collect();
+                match crate::stats::mean_ci95(&have) {
+                    Some((mean, ci)) => {
+                        let (lo, hi) = ci.unzip();
+                        row += &format!(
+                            ",{},{},{},{}",
+                            num(Some(mean)),
+                            num(lo),
+                            num(hi),
+                            have.len()
+                        );
+                        cell.push(match ci {
+                            Some((lo, hi)) => format!("{mean:.2} [{lo:.2}, {hi:.2}]"),
+                            None => format!("{mean:.2}"),
+                        });
+                    }
+                    None => {
+                        row += ",,,,0";
+                        cell.push("-".into());
+                    }
+                }
+            }
+            csv += &row;
+            csv += "\n";
+        }
+    }
+    write("benchmark.csv", csv)?;
+    let mut md = format!(
+        "# Benchmark: {}\n\nEach cell: the mean over the seeds {:?} and its two-sided 95% \
+         Student-t interval; `-` where no seed has the measure (no recovery within the run, or \
+         no such event). Recovery: learning steps for the learners, completed trials for the \
+         policies that do not learn. `wall_ms_per_trial` differs between machines.\n",
+        suite.path.display(),
+        suite.seeds
+    );
+    let pols: Vec<&str> = suite.policies.iter().map(|p| p.name()).collect();
+    for (k, n) in names.iter().enumerate() {
+        md += &format!(
+            "\n## {n}\n\n| scenario | {} |\n|---|{}\n",
+            pols.join(" | "),
+            "---|".repeat(pols.len())
+        );
+        for (i, (_, scn)) in suite.scenarios.iter().enumerate() {
+            let row: Vec<&str> = (0..pols.len()).map(|j| cells[i][k][j].as_str()).collect();
+            md += &format!("| {} | {} |\n", scn.name, row.join(" | "));
+        }
+    }
+    write("benchmark.md", md)?;
+    Ok(result)
+}
