@@ -17,7 +17,8 @@ use std::hint::black_box;
 use std::time::Duration;
 use visuomotor::learn::synthetic::ToyWorld;
 use visuomotor::learn::{
-    self, ExtendedSomConfig, Learner, LearnerConfig, NeuralGasConfig, Recall, Schedule, TrialData,
+    self, ExtendedSomConfig, Learner, LearnerConfig, NearestTableConfig, NeuralGasConfig, Recall,
+    Schedule, TrialData,
 };
 
 /// A learner trained to step `t`, with its schedules frozen at `p(t)`, and trials to feed it.
@@ -51,6 +52,10 @@ fn freeze(config: &LearnerConfig, t: u64) -> LearnerConfig {
                 ..c.clone()
             })
         }
+        LearnerConfig::NearestTable(c) => LearnerConfig::NearestTable(NearestTableConfig {
+            eps_prime: Schedule::constant(c.params_at(t).eps_prime),
+            ..c.clone()
+        }),
     }
 }
 

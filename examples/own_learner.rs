@@ -12,17 +12,13 @@
 //! of the SOM; each holds the usual `trials.csv`, `summary.json`, `learner_state.json`). A sweep
 //! in the scenario is ignored.
 //!
-//! The learner is [`NearestTable`], a plain nearest-neighbour table of local linear maps: `N`
-//! units `(w, θ, A)` as in (1), placed at the first `N` targets it learns from and fixed there.
-//! The unit whose `w` is nearest to the target (11) alone answers, `θ0_out = θ + A (u - w)` for
-//! the coarse move and `θn = θ(n-1) + A (u - vn)` for the fine moves (16)-(18) with the winner's
-//! weight 1, and alone learns: Widrow-Hoff on `A` (9) with (5), then `θ` by (10) with (4), at
-//! the rate `ε'` of the scenario's learner. No neighbourhood cooperation, no `w` learning. It
-//! implements [`learn::Learner`] with the public API only (`Recall::begin`, `push_ranked`,
-//! `set_output`, `check_finite`, `check_recall`, `check_trial`), keeps the trait's invariants
-//! (typed errors before any change, finite outputs, `steps()`, stale recalls, seeded draws) and
-//! describes itself in `learner_state.json` as the neural gas it equals (to rounding) once all
-//! units are placed (`ε = 0`, `λ = λ' = λ_mix = 0`); [`NearestTable::from_state`] restores it.
+//! The learner is the built-in nearest-neighbour table of local linear maps
+//! ([`learn::NearestTable`], `algorithm = "nearest_table"`; it was this example's own learner,
+//! written against the public API, and gives the same trials): `N` units `(w, θ, A)` as in (1),
+//! placed at the first `N` targets it learns from and fixed there; the nearest unit (11) alone
+//! answers and learns (9), (5), (10), (4) at the rate `ε'` of the scenario's learner. It is
+//! handed to the run as a learner of one's own would be, through `LearnerPolicy`; a learner
+//! written from scratch implements [`learn::Learner`] (its documentation says how) the same way.
 //!
 //! Then the scenario's own learner (the neural gas) runs on the same scenario (the same seeds of
 //! the target draws and the camera noise), and a table compares the final moving averages of the
@@ -31,239 +27,25 @@
 //! difference is what the "winner takes most" scheme of section II-A and the averaged output of
 //! section II-B add.
 use anyhow::{Context, Result, bail};
-use nalgebra::Vector4;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
 use visuomotor::experiment::{self, LearnerPolicy, Run, RunSummary, Stream};
-use visuomotor::learn::{
-    self, JacobianUpdate, LearnError, LearnOutcome, Learner, LearnerConfig, LearnerState,
-    NeuralGasConfig, Recall, STATE_FORMAT_OLDEST, STATE_FORMAT_VERSION, Schedule, StepParams,
-    TrialData, Unit, UnitRecord,
-};
+use visuomotor::learn::{self, LearnerConfig, LearnerState, NearestTable, NearestTableConfig};
 use visuomotor::scenario::{RigKind, Scenario};
 
-/// A nearest-neighbour table of `N` local linear maps (see the file's documentation).
-#[derive(Debug, Clone)]
-pub struct NearestTable {
-    /// `N`, `t_max`, `ε'`, `min_dv_px` and the initial ranges; `ε` and the widths are 0 (the
-    /// neural gas this table equals once every unit is placed).
-    config: NeuralGasConfig,
-    seed: u64,
-    /// `t`, learning steps performed; units `0..min(t, N)` are placed.
-    steps: u64,
-    units: Vec<Unit>,
-}
-
-impl NearestTable {
-    /// A table with the size, `t_max`, `ε'` schedule, `min_dv_px` and initial ranges of the
-    /// scenario's learner. Every unit is drawn at once from a `ChaCha8Rng` seeded with `seed`
-    /// (uniform in `init`, unit by unit: `w`, `θ`, `A` row-major, as the built-in learners), so
-    /// that nothing random happens later and the state is complete. Unit 0's `θ` and `A` give the
-    /// first answer; the other units' draws are overwritten when they are placed.
-    pub fn new(learner: &LearnerConfig, seed: u64) -> Result<Self, LearnError> {
-        let (eps_prime, min_dv_px) = match learner {
-            LearnerConfig::NeuralGas(c) => (c.eps_prime, c.min_dv_px),
-            LearnerConfig::ExtendedSom(c) => (c.eps_prime, c.min_dv_px),
-        };
-        let config = NeuralGasConfig {
-            units: learner.units(),
-            t_max: learner.t_max(),
-            eps: Schedule::constant(0.0),
-            eps_prime,
-            lambda: Schedule::constant(0.0),
-            lambda_prime: Schedule::constant(0.0),
-            lambda_mix: Schedule::constant(0.0),
-            init: learner.init().clone(),
-            min_dv_px,
-            ..NeuralGasConfig::default()
-        };
-        config.validate()?;
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let units = (0..config.units)
-            .map(|_| Unit::random(&config.init, &mut rng))
-            .collect();
-        Ok(NearestTable {
-            config,
-            seed,
-            steps: 0,
-            units,
-        })
-    }
-
-    /// The table saved by [`Learner::save_state`]: it continues bit-identically.
-    pub fn from_state(state: &LearnerState) -> Result<Self, LearnError> {
-        if !(STATE_FORMAT_OLDEST..=STATE_FORMAT_VERSION).contains(&state.format_version) {
-            return Err(LearnError::FormatVersion {
-                found: state.format_version,
-                expected: STATE_FORMAT_VERSION,
-            });
-        }
-        let LearnerConfig::NeuralGas(config) = &state.config else {
-            return Err(LearnError::InvalidState {
-                field: "config".into(),
-                reason: "a nearest table is saved as a neural gas".into(),
-            });
-        };
-        config.validate()?;
-        if state.units.len() != config.units {
-            return Err(LearnError::InvalidState {
-                field: "units".into(),
-                reason: format!(
-                    "{} units, the configuration has {}",
-                    state.units.len(),
-                    config.units
-                ),
-            });
-        }
-        let units = state.units.iter().map(Unit::from).collect::<Vec<_>>();
-        for (i, u) in units.iter().enumerate() {
-            let all = u.w.iter().chain(u.theta.iter()).chain(u.a.iter());
-            if let Some(v) = all.copied().find(|v| !v.is_finite()) {
-                return Err(LearnError::InvalidState {
-                    field: format!("units[{i}]"),
-                    reason: format!("non-finite value {v}"),
-                });
-            }
-        }
-        Ok(NearestTable {
-            config: config.clone(),
-            seed: state.seed,
-            steps: state.steps,
-            units,
-        })
-    }
-
-    /// Number of units placed at a target so far: one per learning step until all `N` are.
-    fn placed(&self) -> usize {
-        usize::try_from(self.steps).map_or(self.units.len(), |t| t.min(self.units.len()))
-    }
-
-    /// Eq. (11) over the placed units: the one whose `w` is nearest to `u` (ties: lower index).
-    fn nearest(&self, u: &Vector4<f64>) -> usize {
-        let mut best = (0, f64::INFINITY);
-        for (i, unit) in self.units[..self.placed()].iter().enumerate() {
-            let d2 = (unit.w - u).norm_squared();
-            if d2 < best.1 {
-                best = (i, d2);
-            }
-        }
-        best.0
-    }
-}
-
-impl Learner for NearestTable {
-    /// The nearest placed unit answers alone: `θ0_out = θ + A (u - w)` (1), `Ā = A`, `s = 1`.
-    /// Before any unit is placed, unit 0 answers as if it sat at the target: `θ0_out = θ_0`.
-    fn recall_into(&self, u_target: &Vector4<f64>, recall: &mut Recall) -> Result<(), LearnError> {
-        learn::check_finite("u_target", u_target.as_slice())?;
-        recall.begin(self.steps, self.units.len(), u_target, self.params());
-        if self.placed() == 0 {
-            let unit = &self.units[0];
-            recall.push_ranked(0);
-            recall.set_output(unit.theta, unit.a, 1.0);
-        } else {
-            let winner = self.nearest(u_target);
-            let unit = &self.units[winner];
-            recall.push_ranked(winner);
-            recall.set_output(unit.output(u_target), unit.a, 1.0);
-        }
-        Ok(())
-    }
-
-    // `coarse` and `fine` are the trait's defaults: the recall's `θ0_out`, and (18) with `Ā = A`.
-
-    /// While fewer than `N` units are placed, the next one is placed at the target with the map
-    /// that answered (`θ = θ0_out`, `A = Ā`) and learns; afterwards the winner learns. The
-    /// learning unit: (9) `ΔA = ‖Δv‖⁻² (Δθ - A Δv) Δvᵀ` and (5) `A += ε' ΔA` when
-    /// `‖Δv‖ >= min_dv_px`; then (10) `Δθ = θ0_out - θ - A (v0 - w)` with the updated `A` and
-    /// (4) `θ += ε' Δθ`.
-    fn learn(&mut self, recall: &Recall, trial: &TrialData) -> Result<LearnOutcome, LearnError> {
-        learn::check_recall(recall, self.steps, self.units.len())?;
-        learn::check_trial(trial)?;
-        let params = *recall.params();
-        let placed = self.placed();
-        let (index, input_updates) = if placed < self.units.len() {
-            self.units[placed] = Unit {
-                w: *recall.u_target(),
-                theta: *recall.coarse_output(),
-                a: *recall.averaged_jacobian(),
-            };
-            (placed, 1)
-        } else {
-            (recall.winner(), 0)
-        };
-        // (8)
-        let dv = trial.v1 - trial.v0;
-        let dtheta = trial.theta1 - trial.theta0;
-        let dv_norm = dv.norm();
-        let update_a = dv_norm >= self.config.min_dv_px;
-        let eps_prime = params.eps_prime;
-        let unit = &mut self.units[index];
-        if update_a {
-            let delta_a = (dtheta - unit.a * dv) * dv.transpose() / dv.norm_squared();
-            unit.a += delta_a * eps_prime;
-        }
-        let delta_theta = trial.theta0 - unit.theta - unit.a * (trial.v0 - unit.w);
-        unit.theta += delta_theta * eps_prime;
-        let outcome = LearnOutcome {
-            step: self.steps,
-            params,
-            winner: recall.winner(),
-            dv_norm,
-            jacobian: if update_a {
-                JacobianUpdate::Applied
-            } else {
-                JacobianUpdate::SkippedSmallDv
-            },
-            input_updates,
-            output_updates: 1,
-        };
-        self.steps += 1;
-        Ok(outcome)
-    }
-
-    fn steps(&self) -> u64 {
-        self.steps
-    }
-
-    fn unit_count(&self) -> usize {
-        self.units.len()
-    }
-
-    fn unit(&self, index: usize) -> Option<Unit> {
-        self.units.get(index).copied()
-    }
-
-    /// Every unit's `w`, placed or not (the unplaced ones are still their initial draws).
-    fn reference_vectors(&self) -> Vec<Vector4<f64>> {
-        self.units.iter().map(|u| u.w).collect()
-    }
-
-    fn lattice_edges(&self) -> Option<Vec<(usize, usize)>> {
-        None
-    }
-
-    fn params(&self) -> StepParams {
-        self.config.params_at(self.steps)
-    }
-
-    fn config(&self) -> LearnerConfig {
-        LearnerConfig::NeuralGas(self.config.clone())
-    }
-
-    fn save_state(&self) -> LearnerState {
-        LearnerState {
-            format_version: STATE_FORMAT_VERSION,
-            config: self.config(),
-            seed: self.seed,
-            steps: self.steps,
-            units: self.units.iter().map(UnitRecord::from).collect(),
-        }
-    }
-
-    fn clone_box(&self) -> Box<dyn Learner> {
-        Box::new(self.clone())
+/// The nearest table of the scenario's learner: its size, `t_max`, `ε'` schedule, `min_dv_px`
+/// and initial ranges (the example's table before it became the built-in `nearest_table`).
+fn table_config(learner: &LearnerConfig) -> NearestTableConfig {
+    let (eps_prime, min_dv_px) = match learner {
+        LearnerConfig::NeuralGas(c) => (c.eps_prime, c.min_dv_px),
+        LearnerConfig::ExtendedSom(c) => (c.eps_prime, c.min_dv_px),
+        LearnerConfig::NearestTable(c) => (c.eps_prime, c.min_dv_px),
+    };
+    NearestTableConfig {
+        units: learner.units(),
+        t_max: learner.t_max(),
+        eps_prime,
+        init: learner.init().clone(),
+        min_dv_px,
     }
 }
 
@@ -347,7 +129,7 @@ fn main() -> Result<()> {
 
     // The learner of one's own, through the same loop as the built-in ones.
     let table_dir = a.out.join("nearest_table");
-    let table = NearestTable::new(&scn.learner.config, seed)?;
+    let table = NearestTable::new(table_config(&scn.learner.config), seed)?;
     let mut policy = LearnerPolicy::named(Box::new(table), "nearest_table");
     eprintln!(
         "nearest table: {} trials into {}",
@@ -363,7 +145,7 @@ fn main() -> Result<()> {
     let path = table_dir.join("learner_state.json");
     let text = std::fs::read_to_string(&path).with_context(|| path.display().to_string())?;
     let state = LearnerState::from_json(&text)?;
-    if NearestTable::from_state(&state)?.save_state() != state {
+    if learn::from_state(state.clone())?.save_state() != state {
         bail!(
             "{}: the restored table saves a different state",
             path.display()
@@ -374,6 +156,7 @@ fn main() -> Result<()> {
     let (name, folder) = match scn.learner.config {
         LearnerConfig::NeuralGas(_) => ("neural gas", "neural_gas"),
         LearnerConfig::ExtendedSom(_) => ("extended SOM", "extended_som"),
+        LearnerConfig::NearestTable(_) => ("nearest table (the scenario's)", "scenario_table"),
     };
     let ng_dir = a.out.join(folder);
     eprintln!("{name}: {} trials into {}", scn.trials, ng_dir.display());

@@ -42,6 +42,7 @@ fn algorithm(net: &dyn Learner) -> &'static str {
     match net.config() {
         learn::LearnerConfig::NeuralGas(_) => "neural_gas",
         learn::LearnerConfig::ExtendedSom(_) => "extended_som",
+        learn::LearnerConfig::NearestTable(_) => "nearest_table",
     }
 }
 

@@ -33,6 +33,7 @@ fn shape(c: &LearnerConfig) -> String {
     match c {
         LearnerConfig::NeuralGas(ng) => format!("a neural gas of {} units", ng.units),
         LearnerConfig::ExtendedSom(som) => format!("an extended SOM of lattice {:?}", som.lattice),
+        LearnerConfig::NearestTable(t) => format!("a nearest table of {} units", t.units),
     }
 }
 
@@ -49,6 +50,7 @@ pub fn start_from(path: &Path, section: &LearnerSection) -> Result<Box<dyn Learn
     let same = match (&state.config, &section.config) {
         (LearnerConfig::NeuralGas(a), LearnerConfig::NeuralGas(b)) => a.units == b.units,
         (LearnerConfig::ExtendedSom(a), LearnerConfig::ExtendedSom(b)) => a.lattice == b.lattice,
+        (LearnerConfig::NearestTable(a), LearnerConfig::NearestTable(b)) => a.units == b.units,
         _ => false,
     };
     if !same {

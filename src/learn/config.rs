@@ -303,6 +303,75 @@ pub enum LearnerConfig {
     NeuralGas(NeuralGasConfig),
     /// Section II-A-2.
     ExtendedSom(ExtendedSomConfig),
+    /// Beyond the paper: a nearest-neighbour table of local linear maps, the baseline without
+    /// cooperation ([`super::NearestTable`]).
+    NearestTable(NearestTableConfig),
+}
+
+/// A nearest-neighbour table of `units` local linear maps (beyond the paper; the baseline of
+/// "no cooperation", [`super::NearestTable`]): the units are placed at the first `units`
+/// targets learned from and fixed there; the nearest unit (11) alone answers (16)-(18) and alone
+/// learns its output by (9), (5), (10), (4) at the rate `ε'`. The keys it shares with the neural
+/// gas have its defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NearestTableConfig {
+    /// Number of units. Default 300.
+    pub units: usize,
+    /// `t_max` of the `ε'` schedule. Default 4000.
+    pub t_max: u64,
+    /// `ε'` of (4)-(5). Default 0.9 -> 0.9.
+    pub eps_prime: Schedule,
+    /// Initial values of the units (unit 0 answers until the first is placed; the others are
+    /// overwritten when placed).
+    pub init: InitRanges,
+    /// Floor on `‖Δv‖` (pixels) below which (9) is skipped. Default 0.5.
+    #[serde(deserialize_with = "legacy::f64")]
+    pub min_dv_px: f64,
+}
+
+impl Default for NearestTableConfig {
+    fn default() -> Self {
+        let ng = NeuralGasConfig::default();
+        NearestTableConfig {
+            units: ng.units,
+            t_max: ng.t_max,
+            eps_prime: ng.eps_prime,
+            init: InitRanges::default(),
+            min_dv_px: ng.min_dv_px,
+        }
+    }
+}
+
+impl NearestTableConfig {
+    /// Checks every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<(), LearnError> {
+        if self.units == 0 || self.units > u32::MAX as usize {
+            return Err(LearnError::config(
+                "units",
+                format!("{} must be in 1..={}", self.units, u32::MAX),
+            ));
+        }
+        validate_common(
+            self.t_max,
+            &Schedule::constant(0.0),
+            &self.eps_prime,
+            &self.init,
+            self.min_dv_px,
+            0.0,
+        )
+    }
+
+    /// The schedule values at step `t`: `ε'` as scheduled, every other one 0.
+    pub fn params_at(&self, t: u64) -> StepParams {
+        StepParams {
+            eps: 0.0,
+            eps_prime: self.eps_prime.value(t, self.t_max),
+            width: 0.0,
+            width_prime: 0.0,
+            width_mix: 0.0,
+        }
+    }
 }
 
 impl Default for LearnerConfig {
@@ -318,6 +387,7 @@ enum Algorithm {
     #[default]
     NeuralGas,
     ExtendedSom,
+    NearestTable,
 }
 
 /// By hand, because serde's internally tagged enums require the tag: the table is read whole,
@@ -336,6 +406,7 @@ impl<'de> Deserialize<'de> for LearnerConfig {
         let config = match algorithm {
             Algorithm::NeuralGas => rest.try_into().map(LearnerConfig::NeuralGas),
             Algorithm::ExtendedSom => rest.try_into().map(LearnerConfig::ExtendedSom),
+            Algorithm::NearestTable => rest.try_into().map(LearnerConfig::NearestTable),
         };
         config.map_err(|e: toml::de::Error| D::Error::custom(e.message().trim()))
     }
@@ -347,6 +418,7 @@ impl LearnerConfig {
         match self {
             LearnerConfig::NeuralGas(c) => c.validate(),
             LearnerConfig::ExtendedSom(c) => c.validate(),
+            LearnerConfig::NearestTable(c) => c.validate(),
         }
     }
 
@@ -355,6 +427,7 @@ impl LearnerConfig {
         match self {
             LearnerConfig::NeuralGas(c) => c.units,
             LearnerConfig::ExtendedSom(c) => c.units(),
+            LearnerConfig::NearestTable(c) => c.units,
         }
     }
 
@@ -363,6 +436,7 @@ impl LearnerConfig {
         match self {
             LearnerConfig::NeuralGas(c) => c.t_max,
             LearnerConfig::ExtendedSom(c) => c.t_max,
+            LearnerConfig::NearestTable(c) => c.t_max,
         }
     }
 
@@ -371,6 +445,7 @@ impl LearnerConfig {
         match self {
             LearnerConfig::NeuralGas(c) => &c.init,
             LearnerConfig::ExtendedSom(c) => &c.init,
+            LearnerConfig::NearestTable(c) => &c.init,
         }
     }
 
@@ -379,6 +454,7 @@ impl LearnerConfig {
         match self {
             LearnerConfig::NeuralGas(c) => &mut c.init,
             LearnerConfig::ExtendedSom(c) => &mut c.init,
+            LearnerConfig::NearestTable(c) => &mut c.init,
         }
     }
 }

@@ -67,6 +67,7 @@ mod init;
 mod learner;
 mod legacy;
 mod limits;
+mod nearest_table;
 mod neural_gas;
 mod outcome;
 mod rank;
@@ -84,11 +85,14 @@ mod tests;
 
 pub use build::{build, from_state};
 pub use check::{check_finite, check_recall, check_trial};
-pub use config::{ExtendedSomConfig, LearnerConfig, NeuralGasConfig, OutputLearning, PAPER_N};
+pub use config::{
+    ExtendedSomConfig, LearnerConfig, NearestTableConfig, NeuralGasConfig, OutputLearning, PAPER_N,
+};
 pub use error::LearnError;
 pub use init::{FALLBACK_INPUT_BOX, FALLBACK_OUTPUT_BOX, InitRanges};
 pub use learner::Learner;
 pub use limits::{ARC_MINUTE, INPUT_LIMIT, MIN_DV_FLOOR};
+pub use nearest_table::NearestTable;
 pub use neural_gas::NeuralGas;
 pub use outcome::{JacobianUpdate, LearnOutcome};
 pub use recall::Recall;

@@ -88,6 +88,7 @@ impl Scenario {
         let units_key = match self.learner.config {
             LearnerConfig::NeuralGas(_) => "learner.units",
             LearnerConfig::ExtendedSom(_) => "learner.lattice",
+            LearnerConfig::NearestTable(_) => "learner.units",
         };
         let units = self.learner.config.units().try_into().unwrap_or(u64::MAX);
         let trials = u64::try_from(self.trials).unwrap_or(u64::MAX);

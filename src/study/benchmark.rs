@@ -6,7 +6,7 @@
 //!
 //! ```toml
 //! scenarios = ["../scenarios/fig7-neural-gas.toml"]  # relative to the suite file
-//! policies = ["neural_gas", "extended_som", "broyden", "oracle"]
+//! policies = ["neural_gas", "extended_som", "nearest_table", "broyden", "oracle"]
 //! seeds = [1, 2, 3, 4]
 //! trials = 1000                                       # optional: overrides every scenario's
 //! ```
@@ -17,7 +17,8 @@
 //! without `[evaluation]` gets one (every quarter of its trials, 200 targets). How a policy is
 //! put into a scenario ([`Policy::fit`]): `neural_gas` / `extended_som` run the scenario's
 //! `[learner]` if it is of that algorithm, else the algorithm's defaults (the paper's), keeping
-//! `on_rejected`; `broyden` runs `[policy] kind = "broyden"` (the scenario's keys if it has the
+//! `on_rejected`; `nearest_table` the nearest-neighbour table of the scenario's learner's size,
+//! `ε'` and initial ranges; `broyden` runs `[policy] kind = "broyden"` (the scenario's keys if it has the
 //! table, else the defaults); `oracle` runs the oracle alone. A suite whose policy does not fit a
 //! scenario (the servo needs `return_to_rest = true`) is refused before anything runs.
 //!
@@ -44,7 +45,7 @@
 use super::StudyError;
 use crate::experiment::oracle::Oracle;
 use crate::experiment::{Run, RunSummary};
-use crate::learn::{ExtendedSomConfig, LearnerConfig, NeuralGasConfig};
+use crate::learn::{ExtendedSomConfig, LearnerConfig, NearestTableConfig, NeuralGasConfig};
 use crate::report::{Eval, Trials};
 use crate::scenario::{BroydenConfig, Evaluation, PolicySection, Scenario, line_col};
 use serde::Deserialize;
@@ -56,12 +57,19 @@ use std::sync::atomic::AtomicBool;
 pub enum Policy {
     NeuralGas,
     ExtendedSom,
+    NearestTable,
     Broyden,
     Oracle,
 }
 
 /// The names a suite can give, in the order of the tables.
-pub const POLICIES: [&str; 4] = ["neural_gas", "extended_som", "broyden", "oracle"];
+pub const POLICIES: [&str; 5] = [
+    "neural_gas",
+    "extended_som",
+    "nearest_table",
+    "broyden",
+    "oracle",
+];
 
 impl Policy {
     /// The policy of a suite's name.
@@ -69,6 +77,7 @@ impl Policy {
         Some(match name {
             "neural_gas" => Policy::NeuralGas,
             "extended_som" => Policy::ExtendedSom,
+            "nearest_table" => Policy::NearestTable,
             "broyden" => Policy::Broyden,
             "oracle" => Policy::Oracle,
             _ => return None,
@@ -80,6 +89,7 @@ impl Policy {
         match self {
             Policy::NeuralGas => "neural_gas",
             Policy::ExtendedSom => "extended_som",
+            Policy::NearestTable => "nearest_table",
             Policy::Broyden => "broyden",
             Policy::Oracle => "oracle",
         }
@@ -118,6 +128,13 @@ impl Policy {
                     s.learner.from = None;
                 }
             }
+            Policy::NearestTable => {
+                s.policy = None;
+                if !matches!(s.learner.config, LearnerConfig::NearestTable(_)) {
+                    s.learner.config = LearnerConfig::NearestTable(table_of(&s.learner.config));
+                    s.learner.from = None;
+                }
+            }
             Policy::Broyden => {
                 if s.policy.is_none() {
                     s.policy = Some(PolicySection::Broyden(BroydenConfig::default()));
@@ -127,6 +144,23 @@ impl Policy {
         }
         s.validate().map_err(|e| e.to_string())?;
         Ok(s)
+    }
+}
+
+/// The nearest table with the size, `t_max`, `ε'`, `min_dv_px` and initial ranges of a
+/// scenario's learner (the comparison of `examples/own_learner.rs`).
+fn table_of(learner: &LearnerConfig) -> NearestTableConfig {
+    let (eps_prime, min_dv_px) = match learner {
+        LearnerConfig::NeuralGas(c) => (c.eps_prime, c.min_dv_px),
+        LearnerConfig::ExtendedSom(c) => (c.eps_prime, c.min_dv_px),
+        LearnerConfig::NearestTable(c) => (c.eps_prime, c.min_dv_px),
+    };
+    NearestTableConfig {
+        units: learner.units(),
+        t_max: learner.t_max(),
+        eps_prime,
+        init: learner.init().clone(),
+        min_dv_px,
     }
 }
 

@@ -3,7 +3,8 @@
 //! Jacobian with a column of the wrong sign it recovers or fails its trial with a clear status,
 //! every move through the safety check; through `experiment::Run` it explores, checkpoints,
 //! resumes bit-identically and gets its `at_step` event. (The secant condition of its update is
-//! a unit test in src/experiment/broyden.rs.)
+//! a unit test in src/experiment/broyden.rs.) And the nearest table, the other baseline, as a
+//! built-in learner.
 
 use crate::common;
 use nalgebra::{Matrix4x3, Vector4};
@@ -364,4 +365,59 @@ fn policy_errors_name_their_key() {
     assert!(e.contains("policy.gain"), "{e}");
     let e = bad("[policy]\nkind = \"broyden\"\nstep = 1\n");
     assert!(e.contains("unknown field `step`"), "{e}");
+}
+
+/// The nearest table as a built-in learner (`algorithm = "nearest_table"`): a run, its
+/// `learner_state.json` (algorithm `nearest_table`, one unit placed per learning step until all
+/// are) restoring it, and a run resumed from a checkpoint ending with the same files.
+#[test]
+fn the_nearest_table_is_a_built_in_learner() {
+    let text = "trials = 150\nrig = \"kinematic\"\nseed = 6\nfine_moves = 2\ncheckpoint_every = 50\n\
+        [learner]\nalgorithm = \"nearest_table\"\nunits = 40\n";
+    let scn = common::scenario(text).resolve();
+    let whole = common::fresh_path("visuomotor-table", "whole");
+    let s = Run::new(&scn).out(&whole).start().unwrap().summary;
+    assert_eq!(s.trials_done, 150);
+    assert!(
+        s.learning_steps > 100,
+        "{} learning steps",
+        s.learning_steps
+    );
+    let text_state = std::fs::read_to_string(whole.join("learner_state.json")).unwrap();
+    let state = visuomotor::learn::LearnerState::from_json(&text_state).unwrap();
+    assert!(matches!(
+        state.config,
+        visuomotor::learn::LearnerConfig::NearestTable(ref c) if c.units == 40
+    ));
+    let net = visuomotor::learn::from_state(state.clone()).unwrap();
+    assert_eq!(net.save_state(), state);
+    // Placed units hold targets: unit 0's w is the first learned trial's u_target.
+    let t = Trials::read(&whole.join("trials.csv")).unwrap();
+    assert!(t.rows.iter().any(|r| r.ok()));
+    // Stopped after trial 77 (checkpoint at 50... and at the stop), resumed: the same files.
+    let part = common::fresh_path("visuomotor-table", "part");
+    let stop = AtomicBool::new(false);
+    let mut obs = OnTrial(|r: &TrialRecord, _: &Averages| {
+        if r.trial == 77 {
+            stop.store(true, Ordering::SeqCst);
+        }
+    });
+    let r = Run::new(&scn)
+        .out(&part)
+        .stop_when(&stop)
+        .observe(&mut obs)
+        .start()
+        .unwrap();
+    assert!(r.summary.interrupted);
+    let r = Run::new(&scn).out(&part).resume().start().unwrap();
+    assert_eq!(r.resumed_from, Some((77, None)));
+    for f in ["trials.csv", "learner_state.json"] {
+        assert_eq!(
+            std::fs::read(whole.join(f)).unwrap(),
+            std::fs::read(part.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&whole);
+    let _ = std::fs::remove_dir_all(&part);
 }

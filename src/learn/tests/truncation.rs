@@ -17,6 +17,8 @@ fn with_cutoff(config: &LearnerConfig, cutoff: f64) -> LearnerConfig {
             cutoff,
             ..c.clone()
         }),
+        // The table has no neighbourhood to truncate.
+        LearnerConfig::NearestTable(_) => config.clone(),
     }
 }
 
