@@ -12,6 +12,7 @@ mod provenance;
 mod resume;
 mod slurm;
 mod start_from;
+mod write_order;
 
 use crate::common::{self, bin, root, run, scenario};
 use std::path::{Path, PathBuf};
