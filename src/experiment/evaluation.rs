@@ -19,6 +19,7 @@
 
 use super::error::ExperimentError;
 use super::output::TrialRecord;
+use super::output::fault::{self, When};
 use super::policy::Policy;
 use super::rig_factory::build_rig;
 use super::stream::{Stream, stream_seed};
@@ -175,7 +176,7 @@ pub fn eval_row(step: usize, trial: usize, fine_moves: usize, records: &[TrialRe
 }
 
 /// The evaluation of one run: when it is due, and `eval.csv`, appended and flushed a whole
-/// row at a time.
+/// row at a time, synced before each checkpoint ([`Evaluator::sync`]).
 pub(super) struct Evaluator {
     eval: Evaluation,
     path: PathBuf,
@@ -254,6 +255,15 @@ impl Evaluator {
         self.len
     }
 
+    /// Sync `eval.csv` (`fdatasync`): the bytes [`Evaluator::len`] counts are on the disk.
+    /// Called before each checkpoint, which names that length.
+    pub(super) fn sync(&self) -> Result<(), ExperimentError> {
+        self.file.sync_data().map_err(|source| ExperimentError::Io {
+            path: self.path.clone(),
+            source,
+        })
+    }
+
     /// The step of the last evaluation written.
     pub(super) fn last(&self) -> Option<usize> {
         self.last
@@ -285,9 +295,10 @@ impl Evaluator {
             return Ok(());
         };
         let row = eval_row(step, trial, scn.fine_moves, &records);
-        self.file
-            .write_all(row.as_bytes())
+        fault::at(When::BeforeAppend, &self.path)
+            .and_then(|()| self.file.write_all(row.as_bytes()))
             .and_then(|()| self.file.flush())
+            .and_then(|()| fault::at(When::AfterAppend, &self.path))
             .map_err(|source| ExperimentError::Io {
                 path: self.path.clone(),
                 source,

@@ -82,8 +82,11 @@ impl SweepPlan {
     }
 
     /// Write `OUT/sweep-plan.json` (atomically: a temporary file of this process, renamed, so
-    /// that tasks starting at once do not write into one another's file).
+    /// that tasks starting at once do not write into one another's file; and durably: the
+    /// temporary file synced before the rename, `OUT` synced after it, as
+    /// `experiment::output::write_atomic` does, which this module cannot use).
     pub fn write(&self, out: &Path) -> Result<(), PlanError> {
+        use std::io::Write;
         let path = Self::path_in(out);
         let io = |source| PlanError::Io {
             path: path.clone(),
@@ -93,8 +96,19 @@ impl SweepPlan {
         let mut text = serde_json::to_string_pretty(self).expect("a plan is JSON");
         text.push('\n');
         let tmp = out.join(format!(".sweep-plan.json.{}.tmp", std::process::id()));
-        std::fs::write(&tmp, text).map_err(io)?;
-        std::fs::rename(&tmp, &path).map_err(io)
+        let renamed = std::fs::File::create(&tmp)
+            .and_then(|mut f| {
+                f.write_all(text.as_bytes())?;
+                f.sync_data()
+            })
+            .and_then(|()| std::fs::rename(&tmp, &path));
+        if let Err(e) = renamed {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(io(e));
+        }
+        std::fs::File::open(out)
+            .and_then(|d| d.sync_all())
+            .map_err(io)
     }
 }
 

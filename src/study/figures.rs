@@ -93,9 +93,11 @@ fn run_one(
                 .map_err(|source| StudyError::Write { path: file, source })?;
         }
     }
-    // Marks a finished scenario for `--reuse`.
+    // Marks a finished scenario for `--reuse` (durably: after a crash it is there only if the
+    // files above are).
     let done = dir.join("done");
-    std::fs::write(&done, "").map_err(|source| StudyError::Write { path: done, source })?;
+    experiment::output::write_atomic(&done, b"")
+        .map_err(|source| StudyError::Write { path: done, source })?;
     Ok(())
 }
 

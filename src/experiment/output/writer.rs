@@ -1,6 +1,7 @@
 //! The files of one run, written as it goes.
 
 use super::averages::Averages;
+use super::fault::{self, When};
 use super::provenance::{Provenance, SUMMARY_SCHEMA_VERSION, TRIALS_SCHEMA_VERSION};
 use super::record::{TrialRecord, move_key, move_keys};
 use super::summary::{RunSummary, recovery};
@@ -45,18 +46,45 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> ExperimentError + '_ 
     }
 }
 
-/// Write `bytes` to `path` atomically (a temporary file, then a rename).
+/// Write `bytes` to `path` atomically and durably: a temporary file beside it
+/// (`<name>.tmp`) written and synced (`fdatasync`), renamed over `path`, then the folder
+/// synced (`fsync` of the directory), so that after a crash or a power loss `path` holds either
+/// its old bytes or all of the new ones, and a rename that returned stays done. On an error
+/// the temporary file is removed (it would hold space on a full disk) and `path` is as it was.
+/// Every file replaced whole goes through here (`checkpoint.json`, `summary.json`,
+/// `learner_state.json`, `provenance.json`, `point.json`, a resume's cut-back of the
+/// as-you-go files, ...); the test-only kill hook ([`super::fault`]) sits just before and just
+/// after the rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("")
-    ));
-    {
-        let mut f = File::create(&tmp)?;
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".tmp");
+    let tmp = path.with_file_name(name);
+    let written = File::create(&tmp).and_then(|mut f| {
         f.write_all(bytes)?;
-        f.sync_data()?;
+        f.sync_data()
+    });
+    let renamed = written
+        .and_then(|()| fault::at(When::BeforeRename, path))
+        .and_then(|()| std::fs::rename(&tmp, path));
+    if let Err(e) = renamed {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
     }
-    std::fs::rename(&tmp, path)
+    fault::at(When::AfterRename, path)?;
+    sync_folder_of(path)
+}
+
+/// Sync the folder that holds `path` (its entries: a file created or renamed there stays).
+pub fn sync_folder_of(path: &Path) -> std::io::Result<()> {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => sync_folder(dir),
+        _ => sync_folder(Path::new(".")),
+    }
+}
+
+/// Sync the folder `dir` itself (`fsync` of the directory: its entries reach the disk).
+pub fn sync_folder(dir: &Path) -> std::io::Result<()> {
+    File::open(dir)?.sync_all()
 }
 
 /// Write `value` as pretty JSON to `path`, atomically.
@@ -83,10 +111,13 @@ fn csv_field(s: &str) -> String {
 impl ResultsWriter {
     /// Create the folder and start `trials.csv`; write `scenario.toml`.
     pub fn create(dir: &Path, scn: &ResolvedScenario) -> Result<Self, ExperimentError> {
-        std::fs::create_dir_all(dir).map_err(|source| ExperimentError::OutputFolder {
-            path: dir.to_path_buf(),
-            source,
-        })?;
+        // The folder, and its entry in its parent, made to last.
+        std::fs::create_dir_all(dir)
+            .and_then(|()| sync_folder_of(dir))
+            .map_err(|source| ExperimentError::OutputFolder {
+                path: dir.to_path_buf(),
+                source,
+            })?;
         let provenance = Provenance::start();
         let prov_path = dir.join("provenance.json");
         write_json(&prov_path, &provenance)?;
@@ -155,6 +186,14 @@ impl ResultsWriter {
         BTreeMap::from([("trials.csv".to_string(), self.csv_len)])
     }
 
+    /// Sync `trials.csv` (`fdatasync`): the bytes [`ResultsWriter::as_you_go`] names are on
+    /// the disk. Called before each checkpoint, which names that length.
+    pub fn sync(&self) -> Result<(), ExperimentError> {
+        self.csv
+            .sync_data()
+            .map_err(io_error(&self.dir.join("trials.csv")))
+    }
+
     /// The events recorded so far: (trial, what, whether a geometry event).
     pub fn events(&self) -> &[(usize, String, bool)] {
         &self.events
@@ -193,7 +232,8 @@ impl ResultsWriter {
         self.events.push((trial, what.to_string(), geometry));
     }
 
-    /// Append one trial's row (one write of a whole line, then flush).
+    /// Append one trial's row (one write of a whole line, then flush; synced by [`Self::sync`]
+    /// before the next checkpoint).
     pub fn trial(&mut self, rec: &TrialRecord, _avg: &Averages) -> Result<(), ExperimentError> {
         let mut row = format!(
             "{},{},{}",
@@ -221,13 +261,12 @@ impl ResultsWriter {
             rec.learning_step,
             rec.executed.as_str()
         );
-        self.csv
-            .write_all(row.as_bytes())
+        let path = self.dir.join("trials.csv");
+        fault::at(When::BeforeAppend, &path)
+            .and_then(|()| self.csv.write_all(row.as_bytes()))
             .and_then(|()| self.csv.flush())
-            .map_err(|source| ExperimentError::Io {
-                path: self.dir.join("trials.csv"),
-                source,
-            })?;
+            .and_then(|()| fault::at(When::AfterAppend, &path))
+            .map_err(io_error(&path))?;
         self.csv_len += row.len() as u64;
         self.trials_done = rec.trial;
         Ok(())

@@ -1,5 +1,6 @@
 //! `checkpoint.json`: everything a run needs to go on bit-identically after its last complete
-//! trial, written (atomically) every `checkpoint_every` trials, when the run is interrupted
+//! trial, written (atomically and durably, after syncing the files whose lengths it names) every
+//! `checkpoint_every` trials, when the run is interrupted
 //! (Ctrl-C, SIGTERM) and when it ends; `visuomotor run --resume` goes on from it.
 //!
 //! Schema version 2, one JSON object:
@@ -232,7 +233,8 @@ impl Checkpoint {
             .find(|(_, x)| !x.is_finite())
     }
 
-    /// Write it into `dir`, atomically. A non-finite float ([`Checkpoint::non_finite`]) is an
+    /// Write it into `dir`, atomically and durably ([`crate::experiment::output::write_atomic`]:
+    /// synced, renamed, the folder synced; the run syncs the files it names first). A non-finite float ([`Checkpoint::non_finite`]) is an
     /// error naming it: JSON has no number for it, and the run's state is broken anyway.
     pub fn write(&self, dir: &Path) -> Result<(), ExperimentError> {
         let path = Self::path(dir);
@@ -254,14 +256,14 @@ impl Checkpoint {
 }
 
 /// Remove a checkpoint a former run left in `dir` (a run started afresh must not be resumed
-/// from another run's state).
+/// from another run's state), the folder synced after it so that the removal lasts.
 pub fn remove_stale(dir: &Path) -> Result<(), ExperimentError> {
     let path = Checkpoint::path(dir);
     match std::fs::remove_file(&path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            Err(ExperimentError::Io { path, source: e })
-        }
-        _ => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(ExperimentError::Io { path, source: e }),
+        Ok(()) => crate::experiment::output::sync_folder(dir)
+            .map_err(|source| ExperimentError::Io { path, source }),
     }
 }
 

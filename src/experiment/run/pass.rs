@@ -164,8 +164,10 @@ impl<'a> RunState<'a> {
     /// The results folder started, the rig at rest, the cameras, the random streams.
     fn start(scn: &'a ResolvedScenario, out: &Path) -> Result<Self, ExperimentError> {
         let wall = Instant::now();
-        let writer = ResultsWriter::create(out, scn)?;
+        // The stale checkpoint goes first: a kill between the two must not leave it beside a
+        // trials.csv started afresh.
         remove_stale(out)?;
+        let writer = ResultsWriter::create(out, scn)?;
         let rig = build_rig(scn)?;
         let cams = StereoCameras::new(scn.cameras.clone()).map_err(ExperimentError::Cameras)?;
         Ok(RunState {
@@ -374,7 +376,8 @@ impl<'a> RunState<'a> {
     }
 
     /// The checkpoint after trial `t` into the run's folder: a learner's state in the
-    /// `learner_state.json` format, another policy's own.
+    /// `learner_state.json` format, another policy's own; `trials.csv` and `eval.csv` synced
+    /// first.
     fn save_checkpoint(
         &self,
         t: usize,
@@ -395,8 +398,12 @@ impl<'a> RunState<'a> {
                     })?,
             ),
         };
+        // The bytes the checkpoint names are on the disk before it is (a crash must not leave a
+        // checkpoint that names more than the files hold).
+        self.writer.sync()?;
         let mut files = self.writer.as_you_go();
         if let Some(ev) = eval {
+            ev.sync()?;
             files.insert("eval.csv".into(), ev.len());
         }
         Checkpoint {
