@@ -3,7 +3,9 @@
 
 mod clock;
 mod defaults;
+mod disk_full;
 mod evaluation;
+mod faults;
 mod figures_seeds;
 mod floats;
 mod generalisation;

@@ -6,7 +6,9 @@
 //! can leave a checkpoint that names more bytes than reached the disk, and `--resume` refuses.
 //!
 //! The run and a resumed run (whose cut-back of the as-you-go files is a rename too) are traced
-//! with `strace -f -y -e trace=write,fsync,fdatasync,rename,renameat,renameat2`; without strace
+//! with `strace -f -y -e trace=write,fsync,fdatasync,rename,renameat,renameat2,unlink,unlinkat`
+//! (a run started again in the folder of a finished one, too: it removes the former
+//! checkpoint); without strace
 //! the test says it is skipped, except under CI (`CI=true`), where it fails.
 //! `tools/strace-writes.sh` prints the same trace, condensed, for a person to read.
 
@@ -22,10 +24,11 @@ enum Call {
     Write(PathBuf),
     Sync(PathBuf),
     Rename(PathBuf, PathBuf),
+    Remove(PathBuf),
 }
 
 /// The calls of an `strace -f -y` output, in order (a call split by another thread's is taken
-/// at its start; `resumed` halves, signals and exits are left out).
+/// at its start; `resumed` halves, signals, exits and failed calls are left out).
 fn parse_trace(text: &str) -> Vec<Call> {
     let mut calls = Vec::new();
     for line in text.lines() {
@@ -34,6 +37,10 @@ fn parse_trace(text: &str) -> Vec<Call> {
         let Some((name, args)) = rest.split_once('(') else {
             continue;
         };
+        // A call that failed did nothing (the removal of a checkpoint that is not there).
+        if args.contains(") = -1 ") {
+            continue;
+        }
         // The path of the first argument, a file descriptor shown as `3</a/b>` by -y.
         let fd_path = || {
             let open = args.find('<')?;
@@ -53,6 +60,10 @@ fn parse_trace(text: &str) -> Vec<Call> {
             "write" => fd_path().map(Call::Write),
             "fsync" | "fdatasync" => fd_path().map(Call::Sync),
             "rename" | "renameat" | "renameat2" => quoted().map(|(a, b)| Call::Rename(a, b)),
+            "unlink" | "unlinkat" => args
+                .split('"')
+                .nth(1)
+                .map(|p| Call::Remove(PathBuf::from(p))),
             _ => None,
         };
         calls.extend(call);
@@ -66,7 +77,9 @@ const AS_YOU_GO: [&str; 2] = ["trials.csv", "eval.csv"];
 /// What is wrong with the order of `calls` for the files under `root`, one line each: a
 /// checkpoint renamed into place while an as-you-go file of its folder had bytes written since
 /// its last sync; a file renamed into place without a sync of its last written bytes; a rename
-/// not followed by a sync of its folder before the next write or rename.
+/// (or the removal of a former run's checkpoint) not followed by a sync of its folder before
+/// the next write or rename; a former run's checkpoint removed after `trials.csv` was started
+/// afresh beside it (a kill between the two leaves a checkpoint that names the old rows).
 fn order_problems(calls: &[Call], root: &Path) -> Vec<String> {
     let mine = |p: &Path| p.starts_with(root);
     let short = |p: &Path| match p.strip_prefix(root) {
@@ -96,6 +109,23 @@ fn order_problems(calls: &[Call], root: &Path) -> Vec<String> {
                 dirty.insert(p.clone(), false);
                 if pending.as_ref().is_some_and(|(_, dir)| dir == p) {
                     pending = None;
+                }
+            }
+            Call::Remove(p) if mine(p) && p.ends_with("checkpoint.json") => {
+                let dir = p.parent().unwrap().to_path_buf();
+                if dirty.contains_key(&dir.join("trials.csv")) {
+                    problems.push(format!(
+                        "call {i}: {} of a former run removed after {} was started afresh",
+                        short(p),
+                        short(&dir.join("trials.csv"))
+                    ));
+                }
+                if let Some((at, d)) = pending.replace((i, dir)) {
+                    problems.push(format!(
+                        "call {at}: rename into {} not followed by a sync of the folder before \
+                         a removal",
+                        short(&d)
+                    ));
                 }
             }
             Call::Rename(from, to) if mine(to) => {
@@ -173,7 +203,7 @@ fn traced(dir: &Path, name: &str, args: &[&std::ffi::OsStr]) -> Vec<Call> {
     let log = dir.join(format!("{name}.strace"));
     let o = Command::new("strace")
         .args(["-f", "-y", "-qq", "-e"])
-        .arg("trace=write,fsync,fdatasync,rename,renameat,renameat2")
+        .arg("trace=write,fsync,fdatasync,rename,renameat,renameat2,unlink,unlinkat")
         .arg("-o")
         .arg(&log)
         .arg(bin().get_program())
@@ -229,6 +259,26 @@ fn the_files_a_checkpoint_names_are_synced_before_it_and_every_rename_is_followe
     // Both passes' checkpoints: every 10 trials but the last, and at the end.
     assert_eq!(renames(&calls, "checkpoint.json"), 6, "{calls:?}");
     let mut problems = order_problems(&calls, &whole);
+    // The same run again in the same folder: the former run's checkpoint is removed first.
+    let calls = traced(
+        &dir,
+        "again",
+        &[
+            "run".as_ref(),
+            p.as_os_str(),
+            "--out".as_ref(),
+            whole.as_os_str(),
+        ],
+    );
+    assert!(
+        calls.contains(&Call::Remove(whole.join("checkpoint.json"))),
+        "{calls:?}"
+    );
+    problems.extend(
+        order_problems(&calls, &whole)
+            .into_iter()
+            .map(|p| format!("again: {p}")),
+    );
     // A resumed run: from the checkpoint after trial 10 of a run that went on to its end, so
     // that the resume cuts trials.csv and eval.csv back (a rename each) before going on.
     let part = dir.join("part");
@@ -304,6 +354,17 @@ fn the_order_check_finds_an_unsynced_file_and_an_unsynced_folder() {
         p.len() == 1 && p[0].contains("checkpoint.json.tmp renamed to checkpoint.json with bytes"),
         "{p:?}"
     );
+    let again = vec![
+        w("trials.csv"),
+        Call::Remove(root.join("checkpoint.json")),
+        Call::Sync(root.to_path_buf()),
+    ];
+    let p = order_problems(&again, root);
+    assert!(
+        p.len() == 1 && p[0].contains("removed after trials.csv was started afresh"),
+        "{p:?}"
+    );
+    assert_eq!(order_problems(&again[1..], root), Vec::<String>::new());
     // The parser, on strace's own lines.
     let text = "12 write(3</r/trials.csv>, \"1,ok\"..., 99) = 99\n\
         12 fdatasync(3</r/trials.csv>) = 0\n\
@@ -312,6 +373,8 @@ fn the_order_check_finds_an_unsynced_file_and_an_unsynced_folder() {
         13 <... write resumed>) = 1\n\
         12 renameat2(AT_FDCWD, \"/r/b.tmp\", AT_FDCWD, \"/r/b\", 0) = 0\n\
         12 fsync(4</r>) = 0\n\
+        12 unlinkat(AT_FDCWD, \"/r/checkpoint.json\", 0) = 0\n\
+        12 unlink(\"/r/x\") = -1 ENOENT (No such file or directory)\n\
         12 --- SIGCHLD {si_signo=SIGCHLD} ---\n";
     assert_eq!(
         parse_trace(text),
@@ -322,6 +385,7 @@ fn the_order_check_finds_an_unsynced_file_and_an_unsynced_folder() {
             r("a.tmp", "a"),
             r("b.tmp", "b"),
             Call::Sync(root.to_path_buf()),
+            Call::Remove(root.join("checkpoint.json")),
         ]
     );
 }
