@@ -24,6 +24,8 @@ pub const POLICY_STATE_SCHEMA_VERSION: u32 = 1;
 pub struct ResultsWriter {
     dir: PathBuf,
     csv: File,
+    /// `dir/trials.csv`.
+    csv_path: PathBuf,
     fine_moves: usize,
     scenario: String,
     seed: u64,
@@ -189,9 +191,7 @@ impl ResultsWriter {
     /// Sync `trials.csv` (`fdatasync`): the bytes [`ResultsWriter::as_you_go`] names are on
     /// the disk. Called before each checkpoint, which names that length.
     pub fn sync(&self) -> Result<(), ExperimentError> {
-        self.csv
-            .sync_data()
-            .map_err(io_error(&self.dir.join("trials.csv")))
+        self.csv.sync_data().map_err(io_error(&self.csv_path))
     }
 
     /// The events recorded so far: (trial, what, whether a geometry event).
@@ -204,6 +204,7 @@ impl ResultsWriter {
         ResultsWriter {
             dir: dir.to_path_buf(),
             csv,
+            csv_path: dir.join("trials.csv"),
             fine_moves: scn.fine_moves,
             scenario: scn.name.clone(),
             seed: scn.seed,
@@ -261,12 +262,11 @@ impl ResultsWriter {
             rec.learning_step,
             rec.executed.as_str()
         );
-        let path = self.dir.join("trials.csv");
-        fault::at(When::BeforeAppend, &path)
+        fault::at(When::BeforeAppend, &self.csv_path)
             .and_then(|()| self.csv.write_all(row.as_bytes()))
             .and_then(|()| self.csv.flush())
-            .and_then(|()| fault::at(When::AfterAppend, &path))
-            .map_err(io_error(&path))?;
+            .and_then(|()| fault::at(When::AfterAppend, &self.csv_path))
+            .map_err(io_error(&self.csv_path))?;
         self.csv_len += row.len() as u64;
         self.trials_done = rec.trial;
         Ok(())
