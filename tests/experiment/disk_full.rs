@@ -182,12 +182,13 @@ fn a_disk_that_fills_during_a_row_stops_the_run_naming_trials_csv_and_resume_goe
     let Some(disk) = Tmpfs::mount(&dir.join("disk"), "256k", test) else {
         return;
     };
-    // A checkpoint every 100 trials: filled just after the one of trial 100, the disk has
-    // room for the rows in trials.csv's last page (about 40) and no more, well before the next.
+    // A checkpoint every 100 trials: filled after the one of trial 100 (by trial 150), the
+    // disk has room for the rows in trials.csv's last page (about 40) and no more, before the
+    // next checkpoint.
     let (scn, whole) = reference(&dir, &scenario(100));
     let run = disk.0.join("run");
     let filler = disk.0.join("filler");
-    let o = run_filled(&scn, &run, 100, 120, || fill(&filler, 0));
+    let o = run_filled(&scn, &run, 100, 150, || fill(&filler, 0));
     let error = the_error(&o);
     let csv = run.join("trials.csv").display().to_string();
     assert!(
@@ -212,12 +213,12 @@ fn a_disk_that_fills_during_a_checkpoint_stops_the_run_naming_it_and_resume_goes
         return;
     };
     // A checkpoint every 10 trials (about 30 KiB each); filled after that of trial 40 but for
-    // half a checkpoint: room for the rows of trials 41-50 (about 1 KiB), not for the
-    // checkpoint of trial 50 beside that of trial 40.
+    // half a checkpoint (by trial 48): room for the rows up to trial 50 (about 1 KiB), not for
+    // the checkpoint of trial 50 beside that of trial 40.
     let (scn, whole) = reference(&dir, &scenario(10));
     let run = disk.0.join("run");
     let filler = disk.0.join("filler");
-    let o = run_filled(&scn, &run, 40, 45, || {
+    let o = run_filled(&scn, &run, 40, 48, || {
         let half = std::fs::metadata(run.join("checkpoint.json"))
             .unwrap()
             .len()
