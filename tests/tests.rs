@@ -8,7 +8,7 @@
 //! | `common` | helpers shared with tests/realtime.rs and the benches |
 //! | `architecture` | the crate's shape: no import circle, the module map of `src/lib.rs` true |
 //! | `camera` | placement, detection against the exact projection, reflexes, occlusion, Fig. 5, disturbances, PNG export |
-//! | `experiment` | the experiment loop, scenario files, the `run` / `check` / `figures` commands, resume, provenance, a policy of one's own, the floats of the state files, Slurm |
+//! | `experiment` | the experiment loop, scenario files, the `run` / `check` / `figures` commands, resume, SIGKILL at every write, a full disk, the order of writes and syncs, provenance, a policy of one's own, the floats of the state files, Slurm |
 //! | `regression` | the error curves against `tests/reference/`, the paper's claims, the differential test of the learners |
 //! | `robot` | the URDF, kinematics against rapier and the DH formula, servos, limits, geometry changes |
 //! | `safety` | zones, the continuous motion check, the watchdog, the workspace, the target sampler |
