@@ -5,7 +5,9 @@ mod benchmark;
 mod broyden;
 mod clock;
 mod defaults;
+mod disk_full;
 mod evaluation;
+mod faults;
 mod figures_seeds;
 mod floats;
 mod generalisation;
@@ -14,6 +16,7 @@ mod provenance;
 mod resume;
 mod slurm;
 mod start_from;
+mod write_order;
 
 use crate::common::{self, bin, root, run, scenario};
 use std::path::{Path, PathBuf};
