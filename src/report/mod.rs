@@ -6,6 +6,7 @@
 //! - `eval.rs`: `eval.csv` read back ([`Eval`]), the held-out evaluations.
 //! - `results.rs`: `summary.json` and the network snapshots read back.
 //! - [`plot`]: plots as data, drawn into PNG and SVG.
+//! - `bars.rs`: grouped bar charts with interval whiskers ([`Bars`], [`save_bars`]).
 //! - `charts.rs`: the charts of the figures, built from results.
 //! - [`testmove`]: the Fig. 5 test move's record ([`TestPoint`]) and chart.
 //! - `runs.rs`: the folder of the figure runs ([`Runs`]).
@@ -14,6 +15,7 @@
 //!   [`from_seeds`] draw every figure, measure the claims and write `report.md`.
 //! - `error.rs`: [`ReportError`].
 
+mod bars;
 mod charts;
 mod claims;
 mod error;
@@ -25,6 +27,7 @@ mod runs;
 pub mod testmove;
 mod trials;
 
+pub use bars::{Bars, save_bars};
 pub use charts::{error_curves, network_plot, p_curves};
 pub use claims::{Claims, PerSeed, claims, claims_over_seeds, from_runs, from_seeds, write_report};
 pub use error::ReportError;

@@ -26,7 +26,8 @@
 //! (rayon); a run already finished there is read, not run again, and an interrupted one goes on
 //! from its checkpoint, so the command resumes after an interruption. Then `benchmark.csv` (a row
 //! per (scenario, policy): each metric's mean, interval and count), `runs.csv` (a row per run)
-//! and `benchmark.md` (a table per metric: scenarios as rows, policies as columns).
+//! `benchmark.md` (a table per metric: scenarios as rows, policies as columns) and a figure per
+//! metric, `figures/<metric>.png` and `.svg` (grouped bars with interval whiskers).
 //!
 //! The metrics of one run ([`RunMetrics`]):
 //! - `heldout_first_mm`, `heldout_last_mm`: the held-out mean error after the first move (the
@@ -465,8 +466,11 @@ pub fn benchmark(
     let mut csv = head + "\n";
     let mut cells: Vec<Vec<Vec<String>>> =
         vec![vec![Vec::new(); names.len()]; suite.scenarios.len()];
+    // Per policy and metric, the statistic of each scenario (for the figures).
+    type Stat = Option<(f64, Option<(f64, f64)>)>;
+    let mut stats: Vec<Vec<Vec<Stat>>> = vec![vec![Vec::new(); names.len()]; suite.policies.len()];
     for (i, (_, scn)) in suite.scenarios.iter().enumerate() {
-        for &p in &suite.policies {
+        for (j, &p) in suite.policies.iter().enumerate() {
             let of: Vec<Vec<Option<f64>>> = result
                 .runs
                 .iter()
@@ -476,6 +480,7 @@ pub fn benchmark(
             let mut row = format!("{},{},{}", scn.name, p.name(), of.len());
             for (k, cell) in cells[i].iter_mut().enumerate() {
                 let have: Vec<f64> = of.iter().filter_map(|v| v[k]).collect();
+                stats[j][k].push(crate::stats::mean_ci95(&have));
                 match crate::stats::mean_ci95(&have) {
                     Some((mean, ci)) => {
                         let (lo, hi) = ci.unzip();
@@ -523,5 +528,30 @@ pub fn benchmark(
         }
     }
     write("benchmark.md", md)?;
+    // A figure per metric: scenarios as groups, policies as bars, interval whiskers.
+    let figures = out.join("figures");
+    std::fs::create_dir_all(&figures).map_err(|source| StudyError::CreateDir {
+        path: figures.clone(),
+        source,
+    })?;
+    for (k, n) in names.iter().enumerate() {
+        let bars = crate::report::Bars {
+            title: n.clone(),
+            y_label: n.clone(),
+            groups: suite
+                .scenarios
+                .iter()
+                .map(|(_, s)| s.name.clone())
+                .collect(),
+            series: suite
+                .policies
+                .iter()
+                .enumerate()
+                .map(|(j, p)| (p.name().to_string(), stats[j][k].clone()))
+                .collect(),
+            integer: n.contains("trials") || n.starts_with("recovery") || n == "moves_to_2mm",
+        };
+        crate::report::save_bars(&bars, &figures.join(n))?;
+    }
     Ok(result)
 }
