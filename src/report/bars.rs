@@ -6,6 +6,9 @@ use super::plot::{palette, register_font};
 use plotters::prelude::*;
 use std::path::Path;
 
+/// A bar's value: its mean and, if known, its interval `(lo, hi)`; `None` leaves a gap.
+pub type BarValue = Option<(f64, Option<(f64, f64)>)>;
+
 /// One grouped bar chart: per group (x), one bar per series with its mean and, if known, its
 /// interval `(lo, hi)`; a missing value leaves a gap.
 #[derive(Debug, Clone, Default)]
@@ -14,7 +17,7 @@ pub struct Bars {
     pub y_label: String,
     pub groups: Vec<String>,
     /// (label, per group: `(mean, interval)`).
-    pub series: Vec<(String, Vec<Option<(f64, Option<(f64, f64)>)>>)>,
+    pub series: Vec<(String, Vec<BarValue>)>,
     /// The values are counts: the y axis is labelled with integers.
     pub integer: bool,
 }

@@ -27,7 +27,7 @@ mod runs;
 pub mod testmove;
 mod trials;
 
-pub use bars::{Bars, save_bars};
+pub use bars::{BarValue, Bars, save_bars};
 pub use charts::{error_curves, network_plot, p_curves};
 pub use claims::{Claims, PerSeed, claims, claims_over_seeds, from_runs, from_seeds, write_report};
 pub use error::ReportError;

@@ -467,8 +467,8 @@ pub fn benchmark(
     let mut cells: Vec<Vec<Vec<String>>> =
         vec![vec![Vec::new(); names.len()]; suite.scenarios.len()];
     // Per policy and metric, the statistic of each scenario (for the figures).
-    type Stat = Option<(f64, Option<(f64, f64)>)>;
-    let mut stats: Vec<Vec<Vec<Stat>>> = vec![vec![Vec::new(); names.len()]; suite.policies.len()];
+    let mut stats: Vec<Vec<Vec<crate::report::BarValue>>> =
+        vec![vec![Vec::new(); names.len()]; suite.policies.len()];
     for (i, (_, scn)) in suite.scenarios.iter().enumerate() {
         for (j, &p) in suite.policies.iter().enumerate() {
             let of: Vec<Vec<Option<f64>>> = result

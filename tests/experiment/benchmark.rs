@@ -123,7 +123,11 @@ fn a_two_by_two_by_two_suite_gives_its_tables_and_resumes() {
     for m in ["heldout_last_mm", "recovery1", "wall_ms_per_trial"] {
         for ext in ["png", "svg"] {
             let f = out.join("figures").join(format!("{m}.{ext}"));
-            assert!(std::fs::metadata(&f).is_ok_and(|m| m.len() > 1000), "{}", f.display());
+            assert!(
+                std::fs::metadata(&f).is_ok_and(|m| m.len() > 1000),
+                "{}",
+                f.display()
+            );
         }
     }
     let md = std::fs::read_to_string(out.join("benchmark.md")).unwrap();
