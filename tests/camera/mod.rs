@@ -1,6 +1,7 @@
 //! The cameras and the lamp detector: placement, detection accuracy against the exact
-//! projection, consistency tests against reflexes, occlusion, the paper's Fig. 5 plateaus,
-//! disturbances, and PNG export.
+//! projection, consistency tests against reflexes, occlusion (geometric queries in
+//! `visibility`, the lamp partly or wholly hidden in the image in `occlusion`), the paper's Fig. 5
+//! plateaus, disturbances, and PNG export.
 //!
 //! A group of tests/tests.rs; each concern is a file in `tests/camera/`.
 
@@ -10,6 +11,7 @@ mod config;
 mod detection;
 mod disturbances;
 mod fig5;
+mod occlusion;
 mod placement;
 mod reflexes;
 mod snapshot;
