@@ -136,6 +136,13 @@ impl CameraConfig {
 /// The peak exceeds the sensor's 255 levels, so the spot's core saturates: with the defaults
 /// the saturated set holds 3-7 pixels across the workspace (5 at its centre), as the paper's
 /// consistency test expects.
+///
+/// Where the arm covers part of the disk (see [`crate::camera`]: its [`LAMP_SAMPLES`] samples,
+/// each a ray), the spot is that of the uncovered part, by the same approximation: its
+/// energy (the covered fraction's light removed), centred on the uncovered samples' image
+/// centroid, with covariance `(blur_px^2 + 1/12) I` plus theirs.
+///
+/// [`LAMP_SAMPLES`]: crate::camera::LAMP_SAMPLES
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LampConfig {

@@ -43,12 +43,21 @@ use serde::{Deserialize, Serialize};
 pub enum NotVisibleCause {
     /// The lamp's centre projects outside the image or lies behind the camera.
     OutOfImage,
-    /// A link of the arm blocks the line of sight to the lamp's centre.
+    /// The arm covers the lamp, wholly or in part, and the detector did not find it in the
+    /// image (from [`crate::camera::StereoCameras::observe`]: the detector decides on the image,
+    /// the simulator names what covered the lamp). From
+    /// [`crate::camera::StereoCameras::visibility`], the geometric query: a link blocks the ray
+    /// to the lamp's centre (no detector ran: `detector` is `None`).
     Occluded {
         /// The link's name (see [`crate::robot::LINK_NAMES`]).
         link: String,
-        /// The collision shape's name in the URDF.
+        /// The collision shape's name in the URDF (the one that covers most of the lamp).
         shape: String,
+        /// The covered fraction of the lamp's disk (of its
+        /// [`LAMP_SAMPLES`](crate::camera::LAMP_SAMPLES) rays).
+        covered: f64,
+        /// What the detector reported on the image.
+        detector: Option<Box<DetectError>>,
     },
 }
 
@@ -56,8 +65,21 @@ impl std::fmt::Display for NotVisibleCause {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             NotVisibleCause::OutOfImage => write!(f, "out of the image"),
-            NotVisibleCause::Occluded { link, shape } => {
-                write!(f, "occluded by {link} (shape {shape})")
+            NotVisibleCause::Occluded {
+                link,
+                shape,
+                covered,
+                detector,
+            } => {
+                write!(
+                    f,
+                    "occluded by {link} (shape {shape}), {:.0}% of the lamp's disk covered",
+                    100.0 * covered
+                )?;
+                match detector {
+                    Some(d) => write!(f, "; the detector: {d}"),
+                    None => Ok(()),
+                }
             }
         }
     }

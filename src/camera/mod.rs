@@ -19,29 +19,52 @@
 //! workspace (the sphere segment of radius 1 m around the shoulder with x >= 0.3 m and
 //! z >= 0.15 m) projects into both images with a margin of at least 14 pixels.
 //!
+//! Occlusion is rendered into the image. The lamp's disk (about two pixels across) is sampled at
+//! [`LAMP_SAMPLES`] points below pixel size, and the ray from the camera to each is cast
+//! against the arm's links up to the lamp's surface (a link behind the lamp covers nothing);
+//! the covered samples' light is removed, and the lamp's spot is that of the part still seen
+//! (its energy, centroid and spread, blurred as the whole lamp is: [`LampConfig`]). A lamp in
+//! the open gives the same image as before occlusion was rendered. The detector alone then
+//! decides whether the lamp is seen: a half-covered lamp may still be found, nearer its
+//! uncovered part, or fail the size and covering tests; a wholly covered lamp leaves the
+//! image to the arm, the noise and any reflex, and a lamp-like reflex is then taken for the
+//! lamp unless the on/off test is asked (`always_check_on_off`) or the reflex is dubious. A
+//! detector's failure on a lamp the arm covers is reported as
+//! [`NotVisibleCause::Occluded`], naming the link and the covered fraction, with the
+//! detector's report inside. The disk's rays draw no random numbers: the noise stream is
+//! drawn as before, camera by camera, region by region, in a fixed order.
+//!
 //! Speed. [`StereoCameras::observe`] renders only the regions that can hold the brightest
-//! pixels: the lamp's spot and each reflex. Elsewhere the image holds background, the arm's
+//! pixels: the lamp's spot and each reflex. Before the disk's rays are cast, the shapes whose
+//! bounding spheres stay away from the line of sight are left out (for a lamp in the open:
+//! all of them, and no ray is cast); the full-frame render casts them all, and a test checks
+//! that both give the same detections on partly covered lamps. Elsewhere the image holds background, the arm's
 //! faint silhouette and noise, which stay below `background + arm_contrast + 6 sigma + 1`;
 //! whenever the rendered regions are brighter than that bound, the detector's result is the one
 //! it would give on the full frame. Within the regions the arm's shading (at most
 //! `arm_contrast`) is ray cast only for pixels within `arm_contrast` of the regions' maximum,
 //! the only ones it could lift into the brightest set. When the regions are not brighter than
 //! the bound (a lamp dimmed almost to darkness), the full frame is rendered and searched
-//! instead. [`StereoCameras::render_full`] renders the whole frame, with the arm, for export and
-//! visualisation; with the same noise draws both give the same detection.
+//! instead; the same for the centroid detector when its pixel set reaches the edge of its
+//! region or fails the shape tests (a dim or partly covered lamp over the arm's image: the set
+//! may go on past the region). [`StereoCameras::render_full`] renders the whole frame, with the
+//! arm, for export and visualisation; with the same noise draws both give the same detection.
 //!
-//! Simplifications, documented: occlusion is decided by the ray to the lamp's centre (a lamp
-//! partly hidden is either wholly visible or hidden); a hidden or out-of-image lamp is reported
-//! as [`DetectError::NotVisible`] from geometry before any image is searched (a real detector
-//! would report a spurious reflex or ambiguity there, or be fooled by a lamp-like reflex); the
-//! lens has no distortion; reflexes do not respond to the lamp.
+//! Simplifications, documented: a lamp whose centre projects outside the image (or lies behind
+//! the camera) is reported as [`NotVisibleCause::OutOfImage`] from geometry before any image is
+//! searched (a real detector might find the part of its spot inside the frame); the partly
+//! covered lamp's spot is a Gaussian with the uncovered part's moments, not the sharp edge of
+//! the link across it; the lens has no distortion; reflexes do not respond to the lamp.
+//! [`StereoCameras::visibility`] is the geometric query of the ray to the lamp's centre: it
+//! decides no observation.
 //!
 //! Randomness: every noise draw comes from the RNG passed in.
 //!
 //! Files: `config` (the configuration), `pinhole` ([`PinholeCamera`]), `stereo`
-//! ([`StereoCameras`]: calibration, projection, visibility, the disturbances' setters),
-//! `observe` (the region render and the full frame), `render` (spots and noise), `occlusion`
-//! (ray casts against the arm), `detect` (the paper's [`Detector`]), `frame` ([`Frame`], PNG
+//! ([`StereoCameras`]: calibration, projection, the lamp's spot as the arm leaves it, the
+//! geometric visibility query, the disturbances' setters), `observe` (the region render and the
+//! full frame), `render` (spots, the partly covered lamp's spot, noise), `occlusion` (ray casts
+//! against the arm: the lamp's covered samples, the silhouette), `detect` (the paper's [`Detector`]), `frame` ([`Frame`], PNG
 //! export), `disturbance` ([`Disturbances`] and their checks), `reflex` ([`Reflex`]), `snapshot`
 //! ([`Snapshot`]), `error` ([`CameraError`]).
 
@@ -66,6 +89,7 @@ pub use detect::{DetectError, Detection, Detector, NotVisibleCause};
 pub use disturbance::Disturbances;
 pub use error::CameraError;
 pub use frame::{Frame, save_png};
+pub use occlusion::LAMP_SAMPLES;
 pub use pinhole::PinholeCamera;
 pub use reflex::{DEFAULT_REFLEX_SIGMA_PX, Reflex};
 pub use snapshot::Snapshot;

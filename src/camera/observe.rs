@@ -6,10 +6,11 @@ use super::frame::{Rect, merge_rects};
 use super::occlusion::{PosedShape, arm_shading, posed_shapes, shade_at};
 use super::render::{Spot, region_frame, render_full_over, render_region_float, to_u8};
 use super::{
-    DetectError, Detection, DetectionMethod, Frame, NUM_CAMERAS, PinholeCamera, StereoCameras,
+    DetectError, Detection, DetectionMethod, Frame, NUM_CAMERAS, NotVisibleCause, PinholeCamera,
+    StereoCameras,
 };
 use crate::robot::{ArmModel, Joints};
-use nalgebra::{Point3, Vector4};
+use nalgebra::{Point3, Vector2, Vector4};
 use rand::Rng;
 
 /// A pixel of the region render that was ray cast against the arm: (index of its region, index
@@ -113,6 +114,27 @@ impl Regions<'_> {
     }
 }
 
+/// Whether the centroid detector's result on the regions might differ on the full frame: its
+/// pixel set reaches an edge of its region that is not the image's (the set grown over the
+/// full frame could go on there), or the shape tests failed (the set's size and covering are
+/// those of the full frame's set only if it stayed inside).
+fn set_may_go_on(result: &Result<Detection, DetectError>, rects: &[Rect], w: u32, h: u32) -> bool {
+    let [x0, y0, x1, y1] = match result {
+        Ok(d) => d.rect,
+        Err(DetectError::Ambiguous { .. }) => return true,
+        Err(_) => return false,
+    };
+    rects
+        .iter()
+        .filter(|r| r.x_min <= x0 && r.y_min <= y0 && x1 <= r.x_max && y1 <= r.y_max)
+        .any(|r| {
+            (x0 == r.x_min && r.x_min > 0)
+                || (y0 == r.y_min && r.y_min > 0)
+                || (x1 == r.x_max && r.x_max + 1 < w)
+                || (y1 == r.y_max && r.y_max + 1 < h)
+        })
+}
+
 impl StereoCameras {
     /// One stereo observation: `u = (u1, u2, u3, u4)` in pixels, or the first camera's failure.
     ///
@@ -163,8 +185,33 @@ impl StereoCameras {
         self.observe_with(k, &posed_shapes(model, &poses), lamp, rng)
     }
 
-    /// One camera's observation for shapes already posed: the region render, or the full frame
-    /// when the regions may not hold the brightest pixels.
+    /// [`StereoCameras::observe_camera`] as if the arm covered none of the lamp: its whole spot
+    /// (the arm's image and everything else as they are). For measuring what occlusion does
+    /// (`examples/detector_error.rs --occlusion`), not for observing.
+    pub fn observe_camera_unoccluded(
+        &self,
+        k: usize,
+        model: &ArmModel,
+        joints: &Joints,
+        lamp: &Point3<f64>,
+        rng: &mut impl Rng,
+    ) -> Result<Detection, DetectError> {
+        let poses = model.link_poses(joints);
+        let shapes = posed_shapes(model, &poses);
+        let uv = self.actual[k]
+            .project(lamp)
+            .ok_or(DetectError::NotVisible {
+                camera: k,
+                cause: NotVisibleCause::OutOfImage,
+            })?;
+        let whole = self.lamp_spot(k, lamp, uv);
+        self.detect_regions(k, &shapes, lamp, uv, Some(whole), rng)
+    }
+
+    /// One camera's observation for shapes already posed: the lamp's spot as the arm leaves it
+    /// (its disk's rays cast with the fast path of [`super::occlusion::lamp_coverage`]), the
+    /// region render, or the full frame when the regions may not hold the brightest pixels;
+    /// the detector decides, and a failure on a lamp the arm covers is told as occluded.
     fn observe_with(
         &self,
         k: usize,
@@ -172,12 +219,34 @@ impl StereoCameras {
         lamp: &Point3<f64>,
         rng: &mut impl Rng,
     ) -> Result<Detection, DetectError> {
-        let uv = self
-            .visible_with(k, shapes, lamp)
-            .map_err(|cause| DetectError::NotVisible { camera: k, cause })?;
+        let cam = &self.actual[k];
+        let uv = cam.project(lamp).ok_or(DetectError::NotVisible {
+            camera: k,
+            cause: NotVisibleCause::OutOfImage,
+        })?;
+        let cover = self.coverage(k, shapes, lamp, true);
+        let seen = self.seen_lamp_spot(k, lamp, uv, &cover);
+        self.detect_regions(k, shapes, lamp, uv, seen, rng)
+            .map_err(|e| self.explain(k, shapes, &cover, e))
+    }
+
+    /// [`Self::observe_with`] once the lamp's spot is known (`None`: wholly covered).
+    fn detect_regions(
+        &self,
+        k: usize,
+        shapes: &[PosedShape],
+        lamp: &Point3<f64>,
+        uv: Vector2<f64>,
+        seen: Option<Spot>,
+        rng: &mut impl Rng,
+    ) -> Result<Detection, DetectError> {
         let cam = &self.actual[k];
         let (w, h) = (cam.width, cam.height);
-        let lamp_spot = self.lamp_spot(k, lamp, uv);
+        // A wholly covered lamp adds nothing; its (one-pixel) region stays where it would be.
+        let lamp_spot = seen.unwrap_or(Spot {
+            amplitude: 0.0,
+            ..self.lamp_spot(k, lamp, uv)
+        });
         let mut spots: Vec<Spot> = Vec::with_capacity(1 + self.disturbances.reflexes[k].len());
         spots.push(lamp_spot);
         spots.extend(self.reflex_spots(k));
@@ -217,9 +286,9 @@ impl StereoCameras {
         let ceiling = regions.bg + self.config.noise.arm_contrast + 6.0 * regions.sigma + 1.0;
         if region_max <= ceiling {
             // The regions may not hold the frame's brightest pixels: search the full frame.
-            let on_full = self.render_full_with(k, shapes, lamp, true, rng);
+            let on_full = self.render_full_spot(k, shapes, seen, rng);
             return self.detector.detect(k, &[on_full], || {
-                Ok(vec![self.render_full_with(k, shapes, lamp, false, rng)])
+                Ok(vec![self.render_full_spot(k, shapes, None, rng)])
             });
         }
         let shaded = regions.shade_brightest(&mut on_f, region_max);
@@ -229,12 +298,23 @@ impl StereoCameras {
             .zip(&on_f)
             .map(|(r, b)| region_frame(r, b))
             .collect();
-        self.detector
-            .detect(k, &on, || Ok(regions.lamp_off(&on, &shaded, rng)))
+        let result = self
+            .detector
+            .detect(k, &on, || Ok(regions.lamp_off(&on, &shaded, rng)));
+        if centroid && set_may_go_on(&result, &regions.rects, w, h) {
+            // The centroid's pixel set may go on past its region (a dim or partly covered
+            // lamp over the arm's image): only the full frame holds all of it.
+            let on_full = self.render_full_spot(k, shapes, seen, rng);
+            return self.detector.detect(k, &[on_full], || {
+                Ok(vec![self.render_full_spot(k, shapes, None, rng)])
+            });
+        }
+        result
     }
 
     /// Render camera `k`'s whole frame: background, the arm's shaded silhouette, the lamp (if
-    /// `lamp_on` and visible), reflexes and noise.
+    /// `lamp_on` and its centre projects into the image; the part of its disk the arm leaves
+    /// uncovered), reflexes and noise.
     pub fn render_full(
         &self,
         k: usize,
@@ -248,13 +328,31 @@ impl StereoCameras {
         self.render_full_with(k, &posed_shapes(model, &poses), lamp, lamp_on, rng)
     }
 
-    /// [`StereoCameras::render_full`] for shapes already posed.
+    /// [`StereoCameras::render_full`] for shapes already posed. The lamp's disk is sampled
+    /// without the fast path (every shape's ray cast), the reference for the region render.
     pub(super) fn render_full_with(
         &self,
         k: usize,
         shapes: &[PosedShape],
         lamp: &Point3<f64>,
         lamp_on: bool,
+        rng: &mut impl Rng,
+    ) -> Frame {
+        let seen = if lamp_on && let Some(uv) = self.actual[k].project(lamp) {
+            let cover = self.coverage(k, shapes, lamp, false);
+            self.seen_lamp_spot(k, lamp, uv, &cover)
+        } else {
+            None
+        };
+        self.render_full_spot(k, shapes, seen, rng)
+    }
+
+    /// The full frame with the lamp's spot `lamp` (if any), the reflexes, the arm and noise.
+    fn render_full_spot(
+        &self,
+        k: usize,
+        shapes: &[PosedShape],
+        lamp: Option<Spot>,
         rng: &mut impl Rng,
     ) -> Frame {
         let cam = &self.actual[k];
@@ -269,9 +367,7 @@ impl StereoCameras {
             vec![bg; cam.width as usize * cam.height as usize]
         };
         let mut spots: Vec<Spot> = self.reflex_spots(k).collect();
-        if lamp_on && let Ok(uv) = self.visible_with(k, shapes, lamp) {
-            spots.push(self.lamp_spot(k, lamp, uv));
-        }
+        spots.extend(lamp);
         render_full_over(
             base,
             cam.width,

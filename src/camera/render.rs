@@ -1,5 +1,6 @@
 //! Rendering: bright spots (the lamp, spurious reflexes) over a noisy background, in image
-//! regions or whole frames.
+//! regions or whole frames. A lamp partly covered by the arm is the spot of its uncovered part
+//! ([`Spot::covered_lamp`]).
 
 use super::config::LampConfig;
 use super::frame::{Frame, Rect};
@@ -14,12 +15,16 @@ const SPOT_CUTOFF: f64 = 0.25;
 /// Largest half-width of a spot's region (pixels).
 const MAX_SPOT_HALF_WIDTH: f64 = 64.0;
 
-/// A Gaussian bright spot: `amplitude * exp(-|x - center|^2 / (2 s2))` gray levels.
+/// A Gaussian bright spot: `amplitude * exp(-|x - center|^2 / (2 s2))` gray levels, or, with a
+/// covariance `cov`, `amplitude * exp(-(x - center)' cov^-1 (x - center) / 2)` (then `s2` is its
+/// largest eigenvalue, which bounds the spot's extent).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Spot {
     pub center: Vector2<f64>,
     pub amplitude: f64,
     pub s2: f64,
+    /// `[xx, xy, yy]` (px^2) of an elongated spot: the uncovered part of a partly covered lamp.
+    pub cov: Option<[f64; 3]>,
 }
 
 impl Spot {
@@ -39,7 +44,53 @@ impl Spot {
             center: uv,
             amplitude: cfg.radiance * dimming * rho * rho / (2.0 * s2),
             s2,
+            cov: None,
         }
+    }
+
+    /// The lamp's spot when some samples of its disk are covered: `open` holds the image
+    /// offsets (px, from `uv`) of the uncovered samples of the disk's `samples`. The spot has the
+    /// energy of the uncovered part (the covered fraction's light is removed) and the first and
+    /// second moments of its image, blurred as the whole lamp is ([`LampConfig`]: the same
+    /// Gaussian approximation of disk, optical blur and pixel area, now of the part of the disk
+    /// still seen): centre `uv + mean`, covariance `(blur_px^2 + 1/12) I + cov(open)`. `None`
+    /// when the whole disk is covered.
+    pub fn covered_lamp(
+        cam: &PinholeCamera,
+        lamp_cam: &Point3<f64>,
+        uv: Vector2<f64>,
+        cfg: &LampConfig,
+        dimming: f64,
+        open: &[Vector2<f64>],
+        samples: usize,
+    ) -> Option<Spot> {
+        if open.is_empty() {
+            return None;
+        }
+        let f = 0.5 * (cam.fx + cam.fy);
+        let rho = f * cfg.radius / lamp_cam.z;
+        let n = open.len() as f64;
+        let mean = open.iter().sum::<Vector2<f64>>() / n;
+        let (mut xx, mut xy, mut yy) = (0.0, 0.0, 0.0);
+        for o in open {
+            let d = o - mean;
+            xx += d.x * d.x;
+            xy += d.x * d.y;
+            yy += d.y * d.y;
+        }
+        let k2 = cfg.blur_px * cfg.blur_px + 1.0 / 12.0;
+        let (xx, xy, yy) = (k2 + xx / n, xy / n, k2 + yy / n);
+        let det = xx * yy - xy * xy;
+        // The largest eigenvalue of the covariance.
+        let s2 = 0.5 * (xx + yy) + (0.25 * (xx - yy) * (xx - yy) + xy * xy).sqrt();
+        // Energy `radiance * pi * rho^2` times the uncovered fraction, over `2 pi sqrt(det)`.
+        let fraction = n / samples as f64;
+        Some(Spot {
+            center: uv + mean,
+            amplitude: fraction * cfg.radiance * dimming * rho * rho / (2.0 * det.sqrt()),
+            s2,
+            cov: Some([xx, xy, yy]),
+        })
     }
 
     /// Half-width (pixels) beyond which the spot adds less than [`SPOT_CUTOFF`].
@@ -80,6 +131,22 @@ impl Spot {
             return;
         }
         let stride = (region.x_max - region.x_min + 1) as usize;
+        if let Some([xx, xy, yy]) = self.cov {
+            // Not separable: the exponent per pixel, with the inverse covariance.
+            let det = xx * yy - xy * xy;
+            let (ixx, ixy, iyy) = (yy / det, -xy / det, xx / det);
+            for y in y_min..=y_max {
+                let dy = y as f64 - self.center.y;
+                let row = (y - region.y_min) as usize * stride;
+                for x in x_min..=x_max {
+                    let dx = x as f64 - self.center.x;
+                    let q = ixx * dx * dx + 2.0 * ixy * dx * dy + iyy * dy * dy;
+                    buf[row + (x - region.x_min) as usize] +=
+                        (self.amplitude * (-0.5 * q).exp()) as f32;
+                }
+            }
+            return;
+        }
         let inv = -0.5 / self.s2;
         // Separable: exp(-(dx^2 + dy^2) / 2 s2) = ex(dx) * ey(dy).
         let mut ex = [0f32; 2 * MAX_SPOT_HALF_WIDTH as usize + 2];

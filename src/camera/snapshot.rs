@@ -1,7 +1,7 @@
 //! Exporting one stereo frame pair as PNG files, with the detector's result on them.
 
 use super::occlusion::posed_shapes;
-use super::{DetectError, Detection, NUM_CAMERAS, StereoCameras};
+use super::{DetectError, Detection, NUM_CAMERAS, NotVisibleCause, StereoCameras};
 use crate::robot::{ArmModel, Joints};
 use nalgebra::Point3;
 use rand::Rng;
@@ -42,11 +42,20 @@ impl StereoCameras {
             let path = dir.join(format!("camera{k}.png"));
             on.save_png(&path)?;
             files.push(path);
-            let det = match self.visible_with(k, &shapes, lamp) {
-                Err(cause) => Err(DetectError::NotVisible { camera: k, cause }),
-                Ok(_) => self.detector.detect(k, &[on], || {
-                    Ok(vec![self.render_full_with(k, &shapes, lamp, false, rng)])
+            // As an observation: out of the image from geometry, else the detector decides.
+            let det = match self.project(k, lamp) {
+                None => Err(DetectError::NotVisible {
+                    camera: k,
+                    cause: NotVisibleCause::OutOfImage,
                 }),
+                Some(_) => {
+                    let cover = self.coverage(k, &shapes, lamp, false);
+                    self.detector
+                        .detect(k, &[on], || {
+                            Ok(vec![self.render_full_with(k, &shapes, lamp, false, rng)])
+                        })
+                        .map_err(|e| self.explain(k, &shapes, &cover, e))
+                }
             };
             detections.push(det);
         }

@@ -1,14 +1,16 @@
 //! The stereo camera rig: the two cameras' nominal calibration and their actual (drifted) poses,
-//! the detector, exact projections, the lamp's visibility past the arm, and the methods that
-//! change the run-time [`Disturbances`].
+//! the detector, exact projections, the lamp's spot as the arm leaves it, the geometric
+//! visibility query, and the methods that change the run-time [`Disturbances`].
 
 use super::disturbance::Disturbances;
 use super::error::CameraError;
-use super::occlusion::{PosedShape, first_hit, posed_shapes};
+use super::occlusion::{
+    LAMP_SAMPLES, LampCoverage, PosedShape, first_hit, lamp_coverage, posed_shapes,
+};
 use super::render::Spot;
 use super::{
-    DEFAULT_REFLEX_SIGMA_PX, Detector, NUM_CAMERAS, NotVisibleCause, PinholeCamera, Reflex,
-    StereoConfig,
+    DEFAULT_REFLEX_SIGMA_PX, DetectError, Detector, NUM_CAMERAS, NotVisibleCause, PinholeCamera,
+    Reflex, StereoConfig,
 };
 use crate::robot::{ArmModel, Joints, LAMP_LINK, LINK_NAMES};
 use crate::validate::ConfigError;
@@ -101,12 +103,82 @@ impl StereoCameras {
         )
     }
 
+    /// How much of the lamp at `lamp` the arm covers in camera `k` (`fast`: see
+    /// [`lamp_coverage`]; the result is the same).
+    pub(super) fn coverage(
+        &self,
+        k: usize,
+        shapes: &[PosedShape],
+        lamp: &Point3<f64>,
+        fast: bool,
+    ) -> LampCoverage {
+        lamp_coverage(&self.actual[k], shapes, lamp, self.config.lamp.radius, fast)
+    }
+
+    /// The lamp's spot in camera `k` as the arm leaves it: the whole lamp's ([`Self::lamp_spot`],
+    /// the same image as before occlusion was rendered) when nothing covers it, the uncovered
+    /// part's when some of its disk is covered, `None` when all of it is.
+    pub(super) fn seen_lamp_spot(
+        &self,
+        k: usize,
+        lamp: &Point3<f64>,
+        uv: Vector2<f64>,
+        cover: &LampCoverage,
+    ) -> Option<Spot> {
+        let Some(offsets) = &cover.offsets else {
+            return Some(self.lamp_spot(k, lamp, uv));
+        };
+        let open: Vec<Vector2<f64>> = offsets
+            .iter()
+            .zip(&cover.hits)
+            .filter(|(_, h)| h.is_none())
+            .map(|(o, _)| *o)
+            .collect();
+        let cam = &self.actual[k];
+        Spot::covered_lamp(
+            cam,
+            &cam.to_camera(lamp),
+            uv,
+            &self.config.lamp,
+            self.disturbances.lamp_dimming,
+            &open,
+            LAMP_SAMPLES,
+        )
+    }
+
+    /// The detector's failure `e` in camera `k`, told as the lamp hidden by the link that covers
+    /// most of it when the arm covers any of it (the detector's own report kept inside).
+    pub(super) fn explain(
+        &self,
+        k: usize,
+        shapes: &[PosedShape],
+        cover: &LampCoverage,
+        e: DetectError,
+    ) -> DetectError {
+        match cover.main_cover() {
+            Some(i) => {
+                let s = shapes[i].shape;
+                DetectError::NotVisible {
+                    camera: k,
+                    cause: NotVisibleCause::Occluded {
+                        link: LINK_NAMES[s.link].to_string(),
+                        shape: s.name.clone(),
+                        covered: cover.fraction(),
+                        detector: Some(Box::new(e)),
+                    },
+                }
+            }
+            None => e,
+        }
+    }
+
     /// The spots of camera `k`'s spurious reflexes.
     pub(super) fn reflex_spots(&self, k: usize) -> impl Iterator<Item = Spot> + '_ {
         self.disturbances.reflexes[k].iter().map(|r| Spot {
             center: Vector2::new(r.position[0], r.position[1]),
             amplitude: r.intensity,
             s2: r.sigma_px * r.sigma_px,
+            cov: None,
         })
     }
 
@@ -130,13 +202,32 @@ impl StereoCameras {
             return Err(NotVisibleCause::Occluded {
                 link: LINK_NAMES[s.link].to_string(),
                 shape: s.name.clone(),
+                covered: self.coverage(k, shapes, lamp, true).fraction(),
+                detector: None,
             });
         }
         Ok(uv)
     }
 
-    /// Whether camera `k` sees the lamp at `lamp` past the arm posed at `joints`, and if so the
-    /// exact projection of its centre.
+    /// The fraction of the lamp's disk at `lamp` that the arm posed at `joints` covers in
+    /// camera `k` (of its [`LAMP_SAMPLES`] rays): 0 in the open, 1 wholly hidden.
+    pub fn covered_fraction(
+        &self,
+        k: usize,
+        model: &ArmModel,
+        joints: &Joints,
+        lamp: &Point3<f64>,
+    ) -> f64 {
+        let poses = model.link_poses(joints);
+        self.coverage(k, &posed_shapes(model, &poses), lamp, true)
+            .fraction()
+    }
+
+    /// The geometric query: whether the lamp's centre at `lamp` projects into camera `k`'s image
+    /// and the ray to it passes the arm posed at `joints`, and if so the exact projection of the
+    /// centre. Not what decides an observation: [`StereoCameras::observe`] renders the part of
+    /// the lamp the arm leaves uncovered and the detector decides on the image (a lamp whose
+    /// centre is clear may be half covered, one whose centre is hidden may be found).
     pub fn visibility(
         &self,
         k: usize,

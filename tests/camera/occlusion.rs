@@ -8,11 +8,13 @@
 //! degrees camera 1 sees the lamp at the forearm's edge, about half of its disk covered (the
 //! ray to its centre just clear).
 
-use super::support::cams;
+use super::support::{cams, workspace_pose};
 use nalgebra::{Point3, Vector2, Vector3};
-use rand::SeedableRng;
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use visuomotor::camera::{DetectionMethod, Frame, NotVisibleCause, StereoCameras, StereoConfig};
+use visuomotor::camera::{
+    DetectError, Detection, DetectionMethod, Frame, NotVisibleCause, StereoCameras, StereoConfig,
+};
 use visuomotor::robot::{ArmModel, Joints};
 
 /// The arm reaching back over its shoulder, turned `waist_deg`.
@@ -227,4 +229,94 @@ fn a_hidden_lamps_lamp_like_reflex_is_rejected_by_the_on_off_test() {
             Ok(d) => panic!("{method:?}: the on/off test let the glint pass: {d:?}"),
         }
     }
+}
+
+/// The detector's own verdict: an observation's failure on a covered lamp is told as occluded
+/// with the detector's report inside.
+fn verdict(r: Result<Detection, DetectError>) -> Result<Detection, DetectError> {
+    match r {
+        Err(DetectError::NotVisible {
+            cause: NotVisibleCause::Occluded {
+                detector: Some(d), ..
+            },
+            ..
+        }) => Err(*d),
+        other => other,
+    }
+}
+
+/// The region render with its fast path (shapes far from the line of sight are not cast
+/// against) gives the detections of the full frame, rendered with every ray cast: the same
+/// result, the same rectangle, the same centroid (within 0.02 px and a pixel of the set, as in
+/// `detection.rs`: the two renders add the arm's shade in another order), on poses that sweep
+/// the lamp from behind the forearm into the open (partly covered views among them), poses
+/// that hide it, and workspace poses; the lamp as it is and dimmed; without noise, so that
+/// both renders hold the same image.
+#[test]
+fn full_frames_and_the_region_render_agree_on_partly_covered_lamps() {
+    let model = ArmModel::puma562().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    // Camera 1 sees the lamp come out from behind the forearm between 12.6 and 20.6 degrees;
+    // camera 0 has it hidden there.
+    let mut poses: Vec<Joints> = (0..=18)
+        .map(|i| over_the_shoulder(12.0 + 0.5 * i as f64))
+        .collect();
+    poses.extend((0..4).map(|_| workspace_pose(&model, &mut rng)));
+    let (mut partly, mut hidden) = (0usize, 0usize);
+    for method in [DetectionMethod::Rectangle, DetectionMethod::Centroid] {
+        for dimming in [1.0, 0.5] {
+            let mut cams = rig(method, 0.0);
+            cams.set_lamp_dimming(dimming).unwrap();
+            for q in &poses {
+                let lamp = model.lamp_position(q);
+                for k in 0..2 {
+                    let c = coverage(&cams, &model, q, k).0;
+                    if method == DetectionMethod::Rectangle && dimming == 1.0 {
+                        partly += (c > 0.0 && c < 1.0) as usize;
+                        hidden += (c == 1.0) as usize;
+                    }
+                    let fast = verdict(cams.observe_camera(k, &model, q, &lamp, &mut rng));
+                    let on = cams.render_full(k, &model, q, &lamp, true, &mut rng);
+                    let slow = cams.detector().detect(k, &[on], || {
+                        Ok(vec![cams.render_full(k, &model, q, &lamp, false, &mut rng)])
+                    });
+                    let what =
+                        format!("{method:?}, dimmed {dimming}, {q}, camera {k}, covered {c:.2}");
+                    match (&fast, &slow, method) {
+                        (Ok(a), Ok(b), DetectionMethod::Centroid) => assert!(
+                            (a.position - b.position).norm() < 0.02
+                                && a.set_size.abs_diff(b.set_size) <= 1,
+                            "{what}: region {a:?} vs full frame {b:?}"
+                        ),
+                        _ => assert_eq!(fast, slow, "{what}"),
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("{partly} partly covered views, {hidden} wholly covered");
+    assert!(
+        partly >= 15 && hidden >= 5,
+        "{partly} partly, {hidden} wholly covered views"
+    );
+}
+
+/// Same seeds, same images and the same detections, on a partly covered lamp with the sensor
+/// noise on: the disk's rays draw no random numbers, the noise is drawn region by region in a
+/// fixed order, and the stream ends where it ended before.
+#[test]
+fn partly_covered_observations_are_deterministic() {
+    let model = ArmModel::puma562().unwrap();
+    let cams = rig(DetectionMethod::Centroid, 2.0);
+    let q = over_the_shoulder(16.2);
+    let lamp = model.lamp_position(&q);
+    let run = || {
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let d = cams.observe_camera(1, &model, &q, &lamp, &mut rng);
+        let f = cams.render_full(1, &model, &q, &lamp, true, &mut rng);
+        (d, f.data, rng.random::<u64>())
+    };
+    let (a, b) = (run(), run());
+    assert!(a.0.is_ok(), "{:?}", a.0);
+    assert_eq!(a, b);
 }

@@ -1,5 +1,7 @@
-//! Occlusion by the arm and a lamp outside the image: not visible, named before any image is
-//! searched.
+//! Occlusion by the arm and a lamp outside the image: a lamp the forearm hides is not found in
+//! the image, and the failure names the forearm; a lamp outside the image is not visible from
+//! geometry, before any image is searched; the geometric query of the ray to the lamp's centre.
+//! (Partly covered lamps, and what a reflex does beside a hidden one: `occlusion.rs`.)
 
 use super::support::{cams, workspace_pose};
 use nalgebra::Point3;
@@ -24,7 +26,7 @@ fn forearm_hiding_the_lamp_is_not_visible_in_that_camera() {
     match cams.observe(&model, &q, &lamp, &mut rng) {
         Err(DetectError::NotVisible {
             camera: 0,
-            cause: NotVisibleCause::Occluded { link, shape },
+            cause: NotVisibleCause::Occluded { link, shape, .. },
         }) => {
             assert_eq!(link, "link3");
             assert_eq!(shape, "forearm");
