@@ -331,6 +331,32 @@ fn occlusion(scn: &Scenario, model: &ArmModel, poses: &[Joints], seed: u64) -> R
         per_cam(1),
         wholly.len()
     );
+    // What a covered view costs: the disk's 64 rays, and for a wholly covered lamp (or one too
+    // dim for the regions) the full frame, lamp on and off.
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for (what, set) in [
+        ("in the open", open_views(&partly, &wholly, poses.len())),
+        (
+            "partly covered",
+            partly.iter().map(|p| (p.0, p.1)).collect(),
+        ),
+        ("wholly covered", wholly.clone()),
+    ] {
+        let n = set.len().min(300);
+        if n == 0 {
+            continue;
+        }
+        let t = std::time::Instant::now();
+        for &(i, k) in set.iter().take(n) {
+            let q = &poses[i];
+            let lamp = model.lamp_position(q);
+            std::hint::black_box(cams.observe_camera(k, model, q, &lamp, &mut rng).ok());
+        }
+        println!(
+            "one camera's observation, lamp {what}: {:.3} ms on average over {n} views",
+            t.elapsed().as_secs_f64() * 1e3 / n as f64
+        );
+    }
     println!(
         "\n| detector | partly covered views | found, unoccluded and covered | moved (px): mean, median, max | lost when covered |"
     );
@@ -443,4 +469,18 @@ fn wide_poses(scn: &Scenario, model: &ArmModel, n: usize, seed: u64) -> Result<V
         }
     }
     Ok(poses)
+}
+
+/// The views (pose, camera) of `n` poses that are neither partly nor wholly covered (the lamp's
+/// centre in the image or not: an out-of-image view fails at once).
+fn open_views(
+    partly: &[(usize, usize, f64)],
+    wholly: &[(usize, usize)],
+    n: usize,
+) -> Vec<(usize, usize)> {
+    (0..n)
+        .flat_map(|i| [(i, 0), (i, 1)])
+        .filter(|v| !partly.iter().any(|p| (p.0, p.1) == *v) && !wholly.contains(v))
+        .take(300)
+        .collect()
 }
