@@ -43,9 +43,10 @@ use serde::{Deserialize, Serialize};
 pub enum NotVisibleCause {
     /// The lamp's centre projects outside the image or lies behind the camera.
     OutOfImage,
-    /// The arm covers the lamp, wholly or in part, and the detector did not find it in the
-    /// image (from [`crate::camera::StereoCameras::observe`]: the detector decides on the image,
-    /// the simulator names what covered the lamp). From
+    /// The arm covers all of the lamp's disk and the detector did not find it in the image
+    /// (from [`crate::camera::StereoCameras::observe`]: the detector decides on the image, the
+    /// simulator names what covered the lamp; a failure on a partly covered lamp is the
+    /// detector's own error). From
     /// [`crate::camera::StereoCameras::visibility`], the geometric query: a link blocks the ray
     /// to the lamp's centre (no detector ran: `detector` is `None`).
     Occluded {

@@ -29,9 +29,9 @@
 //! uncovered part, or fail the size and covering tests; a wholly covered lamp leaves the
 //! image to the arm, the noise and any reflex, and a lamp-like reflex is then taken for the
 //! lamp unless the on/off test is asked (`always_check_on_off`) or the reflex is dubious. A
-//! detector's failure on a lamp the arm covers is reported as
-//! [`NotVisibleCause::Occluded`], naming the link and the covered fraction, with the
-//! detector's report inside. The disk's rays draw no random numbers: the noise stream is
+//! detector's failure on a lamp the arm covers wholly is reported as
+//! [`NotVisibleCause::Occluded`], naming the link, with the detector's report inside; on a
+//! partly covered lamp it is the detector's own error. The disk's rays draw no random numbers: the noise stream is
 //! drawn as before, camera by camera, region by region, in a fixed order.
 //!
 //! Speed. [`StereoCameras::observe`] renders only the regions that can hold the brightest

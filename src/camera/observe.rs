@@ -211,7 +211,7 @@ impl StereoCameras {
     /// One camera's observation for shapes already posed: the lamp's spot as the arm leaves it
     /// (its disk's rays cast with the fast path of [`super::occlusion::lamp_coverage`]), the
     /// region render, or the full frame when the regions may not hold the brightest pixels;
-    /// the detector decides, and a failure on a lamp the arm covers is told as occluded.
+    /// the detector decides, and a failure on a lamp the arm covers wholly is told as occluded.
     fn observe_with(
         &self,
         k: usize,

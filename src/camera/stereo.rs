@@ -147,7 +147,9 @@ impl StereoCameras {
     }
 
     /// The detector's failure `e` in camera `k`, told as the lamp hidden by the link that covers
-    /// most of it when the arm covers any of it (the detector's own report kept inside).
+    /// most of it when the arm covers all of it (the detector's own report kept inside). A
+    /// failure on a partly covered lamp stays the detector's: the part seen may have failed for
+    /// reasons of its own (a lamp far away whose one saturated pixel is 3% covered).
     pub(super) fn explain(
         &self,
         k: usize,
@@ -155,6 +157,9 @@ impl StereoCameras {
         cover: &LampCoverage,
         e: DetectError,
     ) -> DetectError {
+        if cover.covered() < LAMP_SAMPLES {
+            return e;
+        }
         match cover.main_cover() {
             Some(i) => {
                 let s = shapes[i].shape;

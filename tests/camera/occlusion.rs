@@ -231,8 +231,8 @@ fn a_hidden_lamps_lamp_like_reflex_is_rejected_by_the_on_off_test() {
     }
 }
 
-/// The detector's own verdict: an observation's failure on a covered lamp is told as occluded
-/// with the detector's report inside.
+/// The detector's own verdict: an observation's failure on a wholly covered lamp is told as
+/// occluded with the detector's report inside.
 fn verdict(r: Result<Detection, DetectError>) -> Result<Detection, DetectError> {
     match r {
         Err(DetectError::NotVisible {
