@@ -10,6 +10,7 @@ mod generalisation;
 mod own_policy;
 mod provenance;
 mod resume;
+mod signals;
 mod slurm;
 mod start_from;
 

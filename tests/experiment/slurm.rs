@@ -347,13 +347,20 @@ fn slurm_or_skip(test: &str) -> bool {
 
 /// Submit with `--slurm`; the array and the collect job ids (from OUT/slurm/jobs).
 fn submit(scn: &Path, out: &Path) -> (String, String) {
-    let o = vm(&[
+    submit_with(scn, out, &[])
+}
+
+/// Submit with `--slurm` and the options `extra`; the array and the collect job ids.
+fn submit_with(scn: &Path, out: &Path, extra: &[&str]) -> (String, String) {
+    let mut args: Vec<&std::ffi::OsStr> = vec![
         "run".as_ref(),
         scn.as_os_str(),
         "--out".as_ref(),
         out.as_os_str(),
         "--slurm".as_ref(),
-    ]);
+    ];
+    args.extend(extra.iter().map(|a| std::ffi::OsStr::new(a)));
+    let o = vm(&args);
     assert!(o.status.success(), "{}", text(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("squeue -j"), "{stdout}");
@@ -554,8 +561,10 @@ const LONG: &str = "name = \"long\"\ntrials = 4000\nrig = \"kinematic\"\nfine_mo
     [learner]\nunits = 300\n[sweep]\nseeds = [1, 2]\n";
 
 #[test]
-fn a_slurm_task_sent_sigterm_is_requeued_resumes_and_gives_the_local_results() {
-    if !slurm_or_skip("a_slurm_task_sent_sigterm_is_requeued_resumes_and_gives_the_local_results") {
+fn a_slurm_task_sent_the_early_signal_is_requeued_resumes_and_gives_the_local_results() {
+    if !slurm_or_skip(
+        "a_slurm_task_sent_the_early_signal_is_requeued_resumes_and_gives_the_local_results",
+    ) {
         return;
     }
     let dir = tmp("slurm-term");
@@ -563,8 +572,8 @@ fn a_slurm_task_sent_sigterm_is_requeued_resumes_and_gives_the_local_results() {
     let out = dir.join("slurm");
     let t0 = Instant::now();
     let (array, collect) = submit(&p, &out);
-    // Task 0, once it has written 1000 trials: SIGTERM to its batch script, as Slurm sends it
-    // before a time limit.
+    // Task 0, once it has written 1000 trials: SIGUSR1 to its batch script, as Slurm sends it
+    // before a time limit (`--signal=B:USR1@S`).
     let rows = out.join("seed=1").join("trials.csv");
     let task = format!("{array}_0");
     loop {
@@ -579,7 +588,7 @@ fn a_slurm_task_sent_sigterm_is_requeued_resumes_and_gives_the_local_results() {
         std::thread::sleep(Duration::from_millis(20));
     }
     let o = Command::new("scancel")
-        .args(["--signal=TERM", "--batch", &task])
+        .args(["--signal=USR1", "--batch", &task])
         .output()
         .unwrap();
     assert!(o.status.success(), "scancel: {}", text(&o));
@@ -587,7 +596,7 @@ fn a_slurm_task_sent_sigterm_is_requeued_resumes_and_gives_the_local_results() {
     local_sweep(&p, &local);
     wait_for(&[&array, &collect], Duration::from_secs(300));
     eprintln!(
-        "slurm SIGTERM: 2 tasks (one requeued) and the collect job done in {:.1} s",
+        "slurm SIGUSR1: 2 tasks (one requeued) and the collect job done in {:.1} s",
         t0.elapsed().as_secs_f64()
     );
     let log = std::fs::read_to_string(out.join("slurm/logs/point-0.out")).unwrap();
@@ -624,4 +633,296 @@ fn a_slurm_task_sent_sigterm_is_requeued_resumes_and_gives_the_local_results() {
     }
     let prov = std::fs::read_to_string(out.join("seed=1/provenance.json")).unwrap();
     assert!(prov.contains("\"resumed\""), "{prov}");
+}
+
+/// Rows of `file` so far (less its header).
+fn rows(file: &Path) -> usize {
+    std::fs::read_to_string(file).map_or(0, |t| t.lines().count().saturating_sub(1))
+}
+
+/// A sweep of 2 seeds, 12000 kinematic trials each (about 8 s a point): long enough for a
+/// `scancel` to land mid-run.
+const CANCELLED: &str = "name = \"cancelled\"\ntrials = 12000\nrig = \"kinematic\"\n\
+    fine_moves = 3\n[learner]\nunits = 300\n[sweep]\nseeds = [1, 2]\n";
+
+#[test]
+fn a_plain_scancel_of_a_task_in_flight_checkpoints_and_is_not_requeued() {
+    if !slurm_or_skip("a_plain_scancel_of_a_task_in_flight_checkpoints_and_is_not_requeued") {
+        return;
+    }
+    let dir = tmp("slurm-scancel");
+    let p = write(&dir, "cancelled.toml", CANCELLED);
+    let out = dir.join("slurm");
+    let t0 = Instant::now();
+    let (array, collect) = submit(&p, &out);
+    let task = format!("{array}_0");
+    let csv = out.join("seed=1").join("trials.csv");
+    while rows(&csv) < 1000 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "task 0 did not start"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // The user's cancel: Slurm sends SIGTERM to every process of the task (the batch script and
+    // the run), and the script passes it on to the run once more.
+    let o = Command::new("scancel").arg(&task).output().unwrap();
+    assert!(o.status.success(), "scancel: {}", text(&o));
+    let local = dir.join("local");
+    local_sweep(&p, &local);
+    wait_for(&[&array, &collect], Duration::from_secs(300));
+    let done = rows(&csv);
+    eprintln!(
+        "slurm scancel: task 0 cancelled after {done} trials; jobs done in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    for r in records(&array) {
+        let k = field(&r, "ArrayTaskId");
+        let state = if k == "0" { "CANCELLED" } else { "COMPLETED" };
+        assert_eq!(field(&r, "JobState"), state, "{r}");
+        assert_eq!(
+            field(&r, "Restarts"),
+            "0",
+            "the cancelled task is not requeued: {r}"
+        );
+    }
+    let log = std::fs::read_to_string(out.join("slurm/logs/point-0.out")).unwrap();
+    assert!(!log.contains("requeueing"), "{log}");
+    assert!(log.contains("finishing the current trial"), "{log}");
+    // The run checkpointed after its last trial, and its point.json says it was interrupted.
+    assert!((1000..12000).contains(&done), "{done} trials");
+    let cp: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("seed=1/checkpoint.json")).unwrap())
+            .unwrap();
+    assert_eq!(cp["trial"].as_u64(), Some(done as u64), "checkpoint.json");
+    let point = std::fs::read_to_string(out.join("seed=1/point.json")).unwrap();
+    assert!(point.contains("\"status\": \"interrupted\""), "{point}");
+    // The collect job ran after it (afterany) and names it.
+    assert_eq!(field(&records(&collect)[0], "JobState"), "FAILED");
+    let clog = std::fs::read_to_string(out.join("slurm/logs/collect.out")).unwrap();
+    assert!(clog.contains("point 0 (seed=1): interrupted"), "{clog}");
+    // `--resume` by hand goes on, and then collect gives the local sweep's results.
+    let o = vm(&[
+        "run".as_ref(),
+        "--resume".as_ref(),
+        out.as_os_str(),
+        "--quiet".as_ref(),
+    ]);
+    assert!(o.status.success(), "--resume: {}", text(&o));
+    let o = vm(&["collect".as_ref(), out.as_os_str()]);
+    assert!(o.status.success(), "collect: {}", text(&o));
+    assert_eq!(
+        std::fs::read_to_string(out.join("sweep.csv")).unwrap(),
+        std::fs::read_to_string(local.join("sweep.csv")).unwrap()
+    );
+    for f in ["trials.csv", "learner_state.json", "point.json"] {
+        assert!(
+            std::fs::read(out.join("seed=1").join(f)).unwrap()
+                == std::fs::read(local.join("seed=1").join(f)).unwrap(),
+            "seed=1/{f}"
+        );
+    }
+}
+
+/// One point of 5000 rapier trials with its oracle pass and a held-out evaluation: about 45 s
+/// of one core's work, more than the time before the first early signal of a one-minute limit
+/// with `--term-before 50` (10 s asked; Slurm sends it up to about 30 s late).
+const TIME_LIMIT: &str = "name = \"limit\"\ntrials = 5000\nrig = \"rapier\"\noracle = true\n\
+    checkpoint_every = 250\n[evaluation]\nevery = 1000\ntargets = 30\n[sweep]\nseeds = [4]\n";
+
+/// A summary's JSON without its wall time.
+fn summary_but_wall_time(dir: &Path) -> serde_json::Value {
+    let mut s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    s.as_object_mut().unwrap().remove("wall_time_s");
+    s
+}
+
+#[test]
+fn a_task_that_reaches_its_time_limit_is_requeued_and_ends_as_a_local_run() {
+    if !slurm_or_skip("a_task_that_reaches_its_time_limit_is_requeued_and_ends_as_a_local_run") {
+        return;
+    }
+    let dir = tmp("slurm-limit");
+    let p = write(&dir, "limit.toml", TIME_LIMIT);
+    let out = dir.join("slurm");
+    let t0 = Instant::now();
+    let (array, collect) = submit_with(&p, &out, &["--time", "1", "--term-before", "50"]);
+    let local = dir.join("local");
+    local_sweep(&p, &local);
+    wait_for(&[&array, &collect], Duration::from_secs(900));
+    let task = &records(&array)[0];
+    let restarts: usize = field(task, "Restarts").parse().unwrap();
+    eprintln!(
+        "slurm time limit: {restarts} requeues, done in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    assert_eq!(field(task, "JobState"), "COMPLETED", "{task}");
+    assert!(restarts >= 1, "the task was never requeued: {task}");
+    let log = std::fs::read_to_string(out.join("slurm/logs/point-0.out")).unwrap();
+    assert_eq!(
+        log.matches("requeueing").count(),
+        restarts,
+        "one requeue per early signal: {log}"
+    );
+    assert!(
+        log.contains("resuming from trial") || log.contains("oracle pass went on"),
+        "{log}"
+    );
+    assert_eq!(field(&records(&collect)[0], "JobState"), "COMPLETED");
+    // Byte for byte the local run's files (summary.json but for its wall time).
+    let (a, b) = (out.join("seed=4"), local.join("seed=4"));
+    for f in [
+        "trials.csv",
+        "eval.csv",
+        "learner_state.json",
+        "point.json",
+        "oracle/trials.csv",
+    ] {
+        assert!(
+            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+            "seed=4/{f}"
+        );
+    }
+    for sub in ["", "oracle"] {
+        assert_eq!(
+            summary_but_wall_time(&a.join(sub)),
+            summary_but_wall_time(&b.join(sub)),
+            "seed=4/{sub}/summary.json"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(out.join("sweep.csv")).unwrap(),
+        std::fs::read_to_string(local.join("sweep.csv")).unwrap()
+    );
+}
+
+// ---- the batch script's signals, without Slurm -------------------------------------------------
+
+/// A stand-in for `visuomotor run` in the array script: it appends `run` and every SIGTERM it
+/// gets to `$LOG`, and on SIGTERM ends with `$ON_TERM` (0: a run that was writing its last
+/// files when the signal came, and finished; 2: an interrupted run, checkpointed).
+const STAND_IN: &str = "#!/bin/bash\n\
+    trap 'echo TERM >> \"$LOG\"; exit \"$ON_TERM\"' TERM\n\
+    echo run >> \"$LOG\"\n\
+    for i in $(seq 1 400); do sleep 0.05; done\n\
+    exit 0\n";
+
+/// The array script of `--slurm --dry-run` for a two-point sweep, with the stand-in in place of
+/// this executable, run by bash as Slurm runs it (task 0 of array job 77, a `scontrol` on PATH
+/// that only logs), sent `signals` (0.3 s apart) once the stand-in runs; the script's exit
+/// code, the stand-in's log and `scontrol`'s.
+fn script_under(dir: &Path, on_term: i32, signals: &[&str]) -> (Option<i32>, String, String) {
+    let p = write(
+        dir,
+        "seeds.toml",
+        "name = \"seeds\"\ntrials = 10\nrig = \"kinematic\"\n[sweep]\nseeds = [1, 2]\n",
+    );
+    let out = dir.join("o");
+    let o = bin()
+        .arg("run")
+        .arg(&p)
+        .arg("--out")
+        .arg(&out)
+        .args(["--slurm", "--dry-run"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let exe = Path::new(env!("CARGO_BIN_EXE_visuomotor"))
+        .canonicalize()
+        .unwrap();
+    let fake = dir.join("bin");
+    std::fs::create_dir_all(&fake).unwrap();
+    let stand_in = write(&fake, "stand-in", STAND_IN);
+    let scontrol = write(
+        &fake,
+        "scontrol",
+        "#!/bin/bash\necho \"$@\" >> \"$SCONTROL_LOG\"\n",
+    );
+    for f in [&stand_in, &scontrol] {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(f, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    let script = std::fs::read_to_string(out.join("slurm/array.sh")).unwrap();
+    let from = format!("'{}' run ", exe.display());
+    assert!(script.contains(&from), "{script}");
+    let script = write(
+        dir,
+        "array.sh",
+        &script.replace(&from, &format!("'{}' run ", stand_in.display())),
+    );
+    let (log, slog) = (dir.join("run.log"), dir.join("scontrol.log"));
+    let path = format!(
+        "{}:{}",
+        fake.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let mut child = Command::new("bash")
+        .arg(&script)
+        .env("PATH", path)
+        .env("SLURM_ARRAY_JOB_ID", "77")
+        .env("SLURM_ARRAY_TASK_ID", "0")
+        .env("LOG", &log)
+        .env("SCONTROL_LOG", &slog)
+        .env("ON_TERM", on_term.to_string())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !std::fs::read_to_string(&log).is_ok_and(|t| t.contains("run")) {
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "the stand-in did not start"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    for (i, s) in signals.iter().enumerate() {
+        if i > 0 {
+            std::thread::sleep(Duration::from_millis(300));
+        }
+        let k = Command::new("kill")
+            .args([&format!("-{s}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(k.success());
+    }
+    let status = child.wait().unwrap();
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap_or_default();
+    (status.code(), read(&log), read(&slog))
+}
+
+#[test]
+fn the_batch_script_requeues_only_a_run_interrupted_by_the_time_limits_signal() {
+    let dir = tmp("script-signals");
+    // (signals to the batch script, the run's exit on SIGTERM, requeued?, the script's exit)
+    let cases: [(&[&str], i32, bool, i32); 5] = [
+        // A SIGTERM (scancel, or the hard end of the time limit) as the run was finishing: it
+        // finished, and a finished task is not requeued.
+        (&["TERM"], 0, false, 0),
+        // The time limit's early signal as the run was finishing: not requeued either.
+        (&["USR1"], 0, false, 0),
+        // A plain scancel: SIGTERM, twice (Slurm's and, on the batch script, the trap's);
+        // the run checkpointed (exit 2); the user's cancel is not requeued.
+        (&["TERM", "TERM"], 2, false, 2),
+        // The time limit's early signal: the run checkpointed, the task is requeued.
+        (&["USR1"], 2, true, 0),
+        // The early signal, then the hard end's SIGTERM before the run ended: requeued.
+        (&["USR1", "TERM"], 2, true, 0),
+    ];
+    for (i, (signals, on_term, requeued, code)) in cases.into_iter().enumerate() {
+        let d = dir.join(format!("case{i}"));
+        std::fs::create_dir_all(&d).unwrap();
+        let (exit, log, scontrol) = script_under(&d, on_term, signals);
+        let case = format!("{signals:?}, the run ending with {on_term}");
+        assert!(
+            log.contains("TERM"),
+            "{case}: the run got no SIGTERM: {log}"
+        );
+        assert_eq!(
+            scontrol.contains("requeue 77_0"),
+            requeued,
+            "{case}: scontrol was asked {scontrol:?}"
+        );
+        assert_eq!(exit, Some(code), "{case}: the script's exit code");
+    }
 }

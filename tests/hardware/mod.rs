@@ -26,6 +26,7 @@ mod lamp;
 mod limits;
 mod link_faults;
 mod session;
+mod signals;
 mod silence;
 mod speed;
 mod timing;
