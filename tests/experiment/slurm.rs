@@ -1,7 +1,9 @@
 //! Grid sweeps, `run --point K`, `collect`, and `run --slurm` on a real Slurm (the one-node
-//! cluster of `../shared/ci/start-slurm-local.sh`, which `.ci/run` starts). Without `sbatch` on
-//! PATH the Slurm tests say that they are skipped and pass, except under CI (`CI=true`), where
-//! they fail.
+//! cluster of `../shared/ci/start-slurm-local.sh`, which `.ci/run` starts): a grid, a failed
+//! point, the time limit's early signal (requeued), a plain `scancel` (not requeued), a task
+//! at its time limit (requeued until it ends as a local run). Without `sbatch` on PATH the
+//! Slurm tests say that they are skipped and pass, except under CI (`CI=true`), where they
+//! fail. The batch script's signals are also tested without Slurm, under bash with stand-ins.
 
 use crate::common::bin;
 use std::path::{Path, PathBuf};
@@ -272,7 +274,7 @@ fn slurm_without_sbatch_is_one_error_and_the_dry_run_writes_the_job_scripts() {
     for line in [
         "#SBATCH --array=0-7%3",
         "#SBATCH --requeue",
-        "#SBATCH --signal=B:TERM@90",
+        "#SBATCH --signal=B:USR1@90",
         "#SBATCH --open-mode=append",
         "#SBATCH --partition=debug",
         "#SBATCH --time=10",
@@ -288,7 +290,8 @@ fn slurm_without_sbatch_is_one_error_and_the_dry_run_writes_the_job_scripts() {
     let exe = Path::new(env!("CARGO_BIN_EXE_visuomotor"))
         .canonicalize()
         .unwrap();
-    // The task runs in the background, so that the script can pass SIGTERM on and requeue.
+    // The task runs in the background, so that the script can pass the signals on and requeue
+    // (only after the time limit's early signal, SIGUSR1, and an interrupted run: exit 2).
     let task = format!(
         "'{}' run '{}' --point \"$SLURM_ARRAY_TASK_ID\" --out '{}' &",
         exe.display(),
@@ -297,7 +300,9 @@ fn slurm_without_sbatch_is_one_error_and_the_dry_run_writes_the_job_scripts() {
     );
     assert!(array.lines().any(|l| l == task), "{task} in:\n{array}");
     for line in [
-        "trap 'term=1; kill -TERM \"$child\" 2>/dev/null' TERM",
+        "trap 'early=1; caught=1; kill -TERM \"$child\" 2>/dev/null' USR1",
+        "trap 'term=1; caught=1; kill -TERM \"$child\" 2>/dev/null' TERM",
+        "if [ \"$early\" = 1 ] && [ \"$rc\" = 2 ]; then",
         "  scontrol requeue \"$task\" && exit 0",
     ] {
         assert!(array.lines().any(|l| l == line), "{line} in:\n{array}");
@@ -724,10 +729,11 @@ fn a_plain_scancel_of_a_task_in_flight_checkpoints_and_is_not_requeued() {
     }
 }
 
-/// One point of 5000 rapier trials with its oracle pass and a held-out evaluation: about 45 s
+/// One point of 3000 rapier trials with its oracle pass and a held-out evaluation: about 50 s
 /// of one core's work, more than the time before the first early signal of a one-minute limit
-/// with `--term-before 50` (10 s asked; Slurm sends it up to about 30 s late).
-const TIME_LIMIT: &str = "name = \"limit\"\ntrials = 5000\nrig = \"rapier\"\noracle = true\n\
+/// with `--term-before 50` (10 s asked; Slurm checks every 30 s, so it comes 10 to 40 s into
+/// each attempt). 5000 trials took 8 requeues and 258 s beside three other builds.
+const TIME_LIMIT: &str = "name = \"limit\"\ntrials = 3000\nrig = \"rapier\"\noracle = true\n\
     checkpoint_every = 250\n[evaluation]\nevery = 1000\ntargets = 30\n[sweep]\nseeds = [4]\n";
 
 /// A summary's JSON without its wall time.

@@ -1,7 +1,7 @@
 //! The hardware backend against the controller emulator, over real UDP sockets on 127.0.0.1:
 //! agreement with the direct rapier rig, every protocol fault, the decoder under random input,
-//! limits, the lamp, the configuration, a learning run and the dry run through the emulator, and
-//! the 20 ms cycle's jitter.
+//! limits, the lamp, the configuration, a learning run and the dry run through the emulator, two
+//! SIGTERMs during a run through it (`signals.rs`), and the 20 ms cycle's jitter.
 //!
 //! The emulator runs faster than real time at 8 ms ticks (the arm still advances 20 ms of
 //! simulated time per tick), so that the 5-tick watchdog leaves the host 40 ms to answer on a

@@ -133,7 +133,8 @@ fn two_sigterms_during_a_hardware_trial_checkpoint_and_the_run_resumes() {
     // The message of the first signal, once; the second is only acknowledged.
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(
-        err.matches("finishing the current trial").count(),
+        err.matches("finishing the current trial and writing the files")
+            .count(),
         1,
         "{err}"
     );

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use visuomotor::experiment::{self, RunSummary, SweepRow};
 use visuomotor::report::read_summary;
-use visuomotor::scenario::SweepPlan;
+use visuomotor::scenario::{Scenario, SweepPlan};
 
 #[derive(clap::Args)]
 pub struct CollectArgs {
@@ -53,8 +53,13 @@ pub struct Gathered {
     pub problems: Vec<(usize, String, String)>,
 }
 
-/// One point's results, or why there are none (and whether its row still goes in the table:
-/// an interrupted run's rows are valid for the trials done).
+/// One point's results, or why there are none, and what its files say it did not finish. A
+/// point that did not finish is a problem (named, and `collect` exits with 2) whatever its
+/// `point.json` says: its `summary.json` or its `oracle/summary.json` says `"interrupted":
+/// true`, or its scenario has an oracle pass (`oracle = true` in its `scenario.toml`) and
+/// `oracle/summary.json` is missing. An interrupted run's row still goes into the table (it
+/// is valid for the trials done, which it counts), but never the figure of an oracle pass
+/// that did not finish.
 fn read_point(
     out: &Path,
     label: &str,
@@ -80,14 +85,53 @@ fn read_point(
         Ok(s) => s,
         Err(e) => return (None, Some(format!("no summary: {e}"))),
     };
-    let oracle = read_summary(&dir.join("oracle")).ok();
-    let problem = (status.status != "done").then(|| {
-        format!(
-            "{}: {} of {} trials done",
-            status.status, summary.trials_done, summary.trials_planned
-        )
-    });
+    let resume = format!("`visuomotor run --resume {}` goes on", dir.display());
+    let mut problems = Vec::new();
+    if summary.interrupted {
+        problems.push(format!(
+            "interrupted: {label}/summary.json says \"interrupted\": true ({} of {} trials done); {resume}",
+            summary.trials_done, summary.trials_planned
+        ));
+    }
+    let oracle = match read_summary(&dir.join("oracle")) {
+        Ok(o) if o.interrupted => {
+            // After an interrupted policy's pass the oracle pass stops at once: said above.
+            if problems.is_empty() {
+                problems.push(format!(
+                    "interrupted: {label}/oracle/summary.json says \"interrupted\": true ({} of {} \
+                 oracle trials done); {resume}",
+                    o.trials_done, o.trials_planned
+                ));
+            }
+            None
+        }
+        Ok(o) => Some(o),
+        Err(e) => {
+            if problems.is_empty() && wants_oracle(&dir) {
+                problems.push(format!(
+                    "no oracle result: {e} ({label}/scenario.toml has oracle = true); {resume}"
+                ));
+            }
+            None
+        }
+    };
+    if problems.is_empty() && status.status != "done" {
+        problems.push(format!(
+            "{}: {label}/point.json says \"status\": \"{}\" ({} of {} trials done)",
+            status.status, status.status, summary.trials_done, summary.trials_planned
+        ));
+    }
+    let problem = (!problems.is_empty()).then(|| problems.join("; "));
     (Some((summary, oracle)), problem)
+}
+
+/// Whether the point's run has an oracle pass: its `scenario.toml` (the scenario as run) says
+/// `oracle = true`, or, if that cannot be read, it has an `oracle/` folder.
+fn wants_oracle(dir: &Path) -> bool {
+    match Scenario::load(dir.join("scenario.toml")) {
+        Ok(s) => s.oracle,
+        Err(_) => dir.join("oracle").exists(),
+    }
 }
 
 /// Read every point of `plan` from its folder in `out`: the table (`sweep.csv`) of those with

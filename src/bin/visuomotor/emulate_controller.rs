@@ -2,10 +2,11 @@
 //! rapier arm, for the hardware rig's tests and for trying a host without the arm.
 
 use anyhow::{Context, Result};
+use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use visuomotor::emulator::{Emulator, EmulatorConfig, Misbehaviour};
 
 #[derive(clap::Args)]
@@ -64,9 +65,10 @@ pub struct EmulateArgs {
 pub fn run(args: EmulateArgs) -> Result<()> {
     let emu = Emulator::new(config(args)?)?;
     let stop = Arc::new(AtomicBool::new(false));
-    let s2 = stop.clone();
-    // Ctrl-C ends the loop at the next tick; the report still prints.
-    let _ = ctrlc::set_handler(move || s2.store(true, Ordering::SeqCst));
+    // Ctrl-C, SIGTERM or SIGHUP ends the loop at the next tick; the report still prints.
+    for signal in [SIGINT, SIGTERM, SIGHUP] {
+        let _ = signal_hook::flag::register(signal, stop.clone());
+    }
     let mut out = std::io::stdout().lock();
     writeln!(out, "listening {}", emu.addr())?;
     out.flush()?;

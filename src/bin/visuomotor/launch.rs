@@ -56,14 +56,34 @@ pub(crate) struct Shared<'a> {
     pub resume: bool,
 }
 
-/// How a point's run ended, for its `point.json`.
+/// Whether a run did not finish: its policy's pass or its oracle pass was interrupted (the
+/// oracle pass runs after the policy's and counts as much: a point whose oracle pass was
+/// stopped has no oracle result).
+pub(crate) fn interrupted(r: &experiment::RunResult) -> Option<String> {
+    let s = &r.summary;
+    if s.interrupted {
+        return Some(format!(
+            "interrupted (Ctrl-C, SIGTERM or SIGHUP) after {} of {} trials",
+            s.trials_done, s.trials_planned
+        ));
+    }
+    r.oracle.as_ref().filter(|o| o.interrupted).map(|o| {
+        format!(
+            "interrupted (Ctrl-C, SIGTERM or SIGHUP) in its oracle pass, after {} of {} oracle \
+             trials",
+            o.trials_done, o.trials_planned
+        )
+    })
+}
+
+/// How a point's run ended, for its `point.json`: `interrupted` if its policy's pass or its
+/// oracle pass was.
 pub(crate) fn point_status(index: usize, label: &str, r: &Result<Outcome>) -> PointStatus {
     let (status, error) = match r {
-        Ok(o) if o.result.summary.interrupted => (
-            "interrupted",
-            Some("interrupted (Ctrl-C or SIGTERM)".into()),
-        ),
-        Ok(_) => ("done", None),
+        Ok(o) => match interrupted(&o.result) {
+            Some(why) => ("interrupted", Some(why)),
+            None => ("done", None),
+        },
         Err(e) => ("failed", Some(format!("{e:#}"))),
     };
     PointStatus {

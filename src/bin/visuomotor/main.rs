@@ -1,8 +1,9 @@
 //! The `visuomotor` command: a thin shell over the library, in the shape of ripgrep's
 //! `crates/core`. This file only parses the command line, dispatches to the subcommand's module
 //! and turns the outcome into the exit code: 0 when it went well, 2 for any error (bad input, a
-//! failed or an interrupted run); a second Ctrl-C during `run` quits at once with 130
-//! (see `interrupt`).
+//! failed or an interrupted run: its own pass or its oracle pass stopped by Ctrl-C, SIGTERM or
+//! SIGHUP); only a second Ctrl-C during `run` quits at once, with 130 (see `interrupt`). The
+//! Slurm batch script requeues a task on 2 after the time limit's early signal (`slurm`).
 //!
 //! Each subcommand is a `clap::Args` struct and a `run` function in its own module.
 

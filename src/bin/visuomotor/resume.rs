@@ -50,7 +50,7 @@ fn resume_folder(dir: &Path, rerun: &RerunArgs, display: Display) -> Result<()> 
         point_status(p.index, &p.label, &result).write(dir)?;
     }
     let outcome: Outcome = result?;
-    let summary = outcome.result.summary.clone();
+    let stopped = crate::launch::interrupted(&outcome.result);
     let table = experiment::results_table(&[outcome], scn.fine_moves);
     print!("{table}");
     if let (Some(_), Some(parent)) = (&point, dir.parent()) {
@@ -59,7 +59,7 @@ fn resume_folder(dir: &Path, rerun: &RerunArgs, display: Display) -> Result<()> 
             parent.display()
         );
     }
-    if summary.interrupted || STOP.load(Ordering::SeqCst) {
+    if stopped.is_some() || STOP.load(Ordering::SeqCst) {
         bail!(
             "interrupted again; the results of the trials done are in {} (resume again)",
             dir.display()

@@ -6,7 +6,7 @@
 
 use crate::collect::{self, PointStatus};
 use crate::interrupt::{self, STOP};
-use crate::launch::{RerunArgs, Shared, point_status, run_all, run_one};
+use crate::launch::{RerunArgs, Shared, interrupted, point_status, run_all, run_one};
 use crate::progress::Display;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -205,6 +205,7 @@ fn run_point(
     let result = run_one(label, run, &shared, &mut progress);
     point_status(k, label, &result).write(&dir)?;
     let done = result?.result;
+    let stopped = interrupted(&done);
     let (summary, oracle) = (done.summary, done.oracle);
     let row = visuomotor::experiment::SweepRow {
         label,
@@ -214,9 +215,10 @@ fn run_point(
         oracle: oracle.as_ref(),
     };
     print!("{}", experiment::sweep_table(&plan.keys, &[row]));
-    if summary.interrupted {
+    // Exit 2 (the batch script requeues on it after the time limit's early signal).
+    if let Some(why) = stopped {
         bail!(
-            "interrupted; the results of the trials done are in {}",
+            "{why}; the results of the trials done and the checkpoints are in {}",
             dir.display()
         );
     }

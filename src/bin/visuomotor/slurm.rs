@@ -39,10 +39,10 @@ pub struct SlurmArgs {
         allow_hyphen_values = true
     )]
     pub sbatch_args: Vec<String>,
-    /// With --slurm: Slurm sends each task SIGTERM this many seconds before its time limit
-    /// (sbatch --signal=B:TERM@S); the task checkpoints, asks to be requeued and, started
-    /// again, resumes. Slurm may send it up to a minute late, so keep it above 60 plus the
-    /// time of a trial.
+    /// With --slurm: Slurm sends each task's batch script SIGUSR1 this many seconds before its
+    /// time limit (sbatch --signal=B:USR1@S); the run checkpoints, the task asks to be requeued
+    /// and, started again, resumes. Slurm may send it up to a minute late, so keep it above 60
+    /// plus the time of a trial.
     #[arg(long, requires = "slurm", value_name = "S", default_value_t = 120)]
     pub term_before: u32,
 }
@@ -108,10 +108,10 @@ pub fn array_script(job: &Job, args: &SlurmArgs, exe: &Path) -> String {
     if let Some(c) = args.cpus_per_task {
         s += &format!("#SBATCH --cpus-per-task={c}\n");
     }
-    // A task near its time limit gets SIGTERM (to this script: `B:`), and may be requeued;
-    // a requeued task appends to its log.
+    // A task near its time limit gets SIGUSR1 (to this script only: `B:`), a signal that
+    // nothing else sends, and is requeued; a requeued task appends to its log.
     s += &format!(
-        "#SBATCH --requeue\n#SBATCH --signal=B:TERM@{}\n#SBATCH --open-mode=append\n",
+        "#SBATCH --requeue\n#SBATCH --signal=B:USR1@{}\n#SBATCH --open-mode=append\n",
         args.term_before
     );
     s += &common_header(args);
@@ -127,21 +127,33 @@ pub fn array_script(job: &Job, args: &SlurmArgs, exe: &Path) -> String {
     if let Some(t) = job.trials {
         command += &format!(" --trials {t}");
     }
+    let out = quote_path(job.out);
     s += &format!(
-        "# SIGTERM (the time limit near, or `scancel --signal=TERM --batch`) goes on to the run,\n\
-         # which finishes its trial, writes its checkpoint and exits; then this task asks to be\n\
-         # requeued, and started again the run goes on from the checkpoint in its folder.\n\
+        "# SIGUSR1 (the time limit near) goes on to the run as SIGTERM: the run finishes its trial,\n\
+         # writes its checkpoint and exits with 2 (interrupted); then this task asks to be requeued,\n\
+         # and started again the run goes on from the checkpoint in its folder. SIGTERM (a plain\n\
+         # scancel, a preemption, the hard end of the time limit: Slurm sends it to the run too)\n\
+         # goes on to the run as well, and is not requeued. A run that finished (exit 0) or\n\
+         # failed is never requeued.\n\
+         early=0\n\
          term=0\n\
-         trap 'term=1; kill -TERM \"$child\" 2>/dev/null' TERM\n\
+         trap 'early=1; caught=1; kill -TERM \"$child\" 2>/dev/null' USR1\n\
+         trap 'term=1; caught=1; kill -TERM \"$child\" 2>/dev/null' TERM\n\
          {command} &\n\
          child=$!\n\
-         wait \"$child\"; rc=$?\n\
-         # A trapped signal ends `wait` early: wait until the run has written its files.\n\
-         while kill -0 \"$child\" 2>/dev/null; do wait \"$child\"; rc=$?; done\n\
-         if [ \"$term\" = 1 ]; then\n\
-         \x20 task=\"${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}}\"\n\
-         \x20 echo \"SIGTERM: checkpointed (exit $rc); requeueing $task\"\n\
+         # A trapped signal ends `wait` early (a status above 128) while the run still writes its\n\
+         # files: wait again, until the run's own exit status.\n\
+         while :; do\n\
+         \x20 caught=0\n\
+         \x20 wait \"$child\"; rc=$?\n\
+         \x20 [ \"$caught\" = 1 ] && [ \"$rc\" -gt 128 ] || break\n\
+         done\n\
+         task=\"${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}}\"\n\
+         if [ \"$early\" = 1 ] && [ \"$rc\" = 2 ]; then\n\
+         \x20 echo \"SIGUSR1 (time limit near): checkpointed (exit $rc); requeueing $task\"\n\
          \x20 scontrol requeue \"$task\" && exit 0\n\
+         elif [ \"$term\" = 1 ] && [ \"$rc\" = 2 ]; then\n\
+         \x20 echo \"SIGTERM: checkpointed (exit $rc); $task is not requeued (visuomotor run --resume {out} goes on)\"\n\
          fi\n\
          exit $rc\n"
     );
