@@ -364,7 +364,7 @@ fn submit_with(scn: &Path, out: &Path, extra: &[&str]) -> (String, String) {
         out.as_os_str(),
         "--slurm".as_ref(),
     ];
-    args.extend(extra.iter().map(|a| std::ffi::OsStr::new(a)));
+    args.extend(extra.iter().map(std::ffi::OsStr::new));
     let o = vm(&args);
     assert!(o.status.success(), "{}", text(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
