@@ -74,7 +74,7 @@ pub fn broyden_update(
     true
 }
 
-/// The move `α J⁺ r` (rad), `J⁺ = (JᵀJ)⁻¹ Jᵀ`, scaled down so that no joint changes by more than
+/// The move `α J⁺ r` (rad), `J⁺ = (JᵀJ)⁻¹ Jᵀ` (damped near a singular `JᵀJ`), scaled down so that no joint changes by more than
 /// `trust` (rad); whether the trust region cut it.
 fn servo_step(
     j: &Matrix4x3<f64>,
@@ -84,7 +84,12 @@ fn servo_step(
 ) -> Result<(Vector3<f64>, bool), BroydenError> {
     let jt = j.transpose();
     let jtj: Matrix3<f64> = jt * j;
-    let inv = jtj
+    // Near a singular estimate, the damped least-squares step (Levenberg-Marquardt, damping
+    // 1e-9 of the trace) instead of the plain pseudo-inverse: the step stays finite and the
+    // next moves' updates can restore the rank.
+    let singular = jtj.determinant().abs() <= 1e-12 * jtj.trace().powi(3);
+    let damped = jtj + Matrix3::identity() * (1e-9 * jtj.trace());
+    let inv = if singular { damped } else { jtj }
         .try_inverse()
         .filter(|m| m.iter().all(|x| x.is_finite()))
         .ok_or(BroydenError::SingularJacobian)?;
@@ -244,6 +249,7 @@ impl Broyden {
                 }
             }
         } else if let (Some(j), Some((theta_last, v_last))) = (self.j.as_mut(), self.last)
+            && (v - v_last).norm() >= self.config.min_dv_px
             && broyden_update(j, &(theta - theta_last), &(v - v_last), self.config.rate)
         {
             self.updates += 1;
@@ -456,6 +462,12 @@ mod tests {
             servo_step(&Matrix4x3::zeros(), &Vector4::repeat(1.0), 1.0, 0.1),
             Err(BroydenError::SingularJacobian)
         );
+        // A rank-2 estimate (column 3 = column 1 + column 2) still gives a finite step.
+        let mut rank2 = Matrix4x3::from_fn(|r, k| ((r + 1) * (k + 2)) as f64 + (r * k) as f64);
+        let c = rank2.column(0) + rank2.column(1);
+        rank2.set_column(2, &c);
+        let (step, _) = servo_step(&rank2, &Vector4::new(1.0, 2.0, 3.0, 4.0), 1.0, 10.0).unwrap();
+        assert!(step.iter().all(|x| x.is_finite()), "{step}");
     }
 
     #[test]

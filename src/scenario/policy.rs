@@ -76,6 +76,12 @@ pub struct BroydenConfig {
     /// the paper's cameras, well above the detector's 0.5-pixel resolution (section III-B),
     /// small enough to stay in the linear range.
     pub explore_deg: f64,
+    /// Skip Broyden's update after a move whose `‖dv‖` is below this (pixels). Default 0.5, the
+    /// detector's quantisation step (section III-B), as the learners' `min_dv_px`: a move the
+    /// cameras cannot resolve would teach `J dθ = 0` and, at `rate = 1`, make `J` singular along
+    /// `dθ` (measured: on the rapier Fig. 7 run of seed 4 that ended every trial from trial 794
+    /// on before this floor existed).
+    pub min_dv_px: f64,
     /// Stop the trial's moves once the lamp is seen within this distance of the target
     /// (pixels, the norm over both cameras' four coordinates). Default 0.5: the detector's
     /// quantisation step (section III-B), below which a camera sees no difference.
@@ -90,6 +96,7 @@ impl Default for BroydenConfig {
             trust_region_deg: 10.0,
             trust_region_max_deg: 40.0,
             explore_deg: 2.0,
+            min_dv_px: 0.5,
             tolerance_px: 0.5,
         }
     }
@@ -108,6 +115,7 @@ impl BroydenConfig {
             90.0,
         )?;
         in_range("explore_deg", self.explore_deg, 1e-3, 20.0)?;
+        crate::validate::non_negative("min_dv_px", self.min_dv_px)?;
         positive("tolerance_px", self.tolerance_px)?;
         Ok(())
     }
