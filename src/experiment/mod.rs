@@ -35,6 +35,7 @@
 //! | `rig_factory.rs` | [`build_rig`], [`build_rig_with_model`] |
 //! | `observe.rs` | [`observe`]: what the cameras see where the arm is; [`lamp_at`] |
 //! | `rest.rs` | [`go_to_rest`] |
+//! | `session.rs` | [`Session`]: the rig step by step (set-target mode, a checked move, the events in force, the truth), built as a run builds it; the Python package's `Rig` |
 //! | `start_from.rs` | [`start_from`]: `[learner] from`, a run starting from a saved network |
 //! | `stream.rs` | [`Stream`], [`stream_seed`]: the run's independent random streams |
 //! | `table.rs` | [`results_table`], [`sweep_table`]: `sweep.csv`; [`sweep_stats_table`]: `sweep-stats.csv` |
@@ -54,6 +55,7 @@ mod policy;
 mod rest;
 mod rig_factory;
 mod run;
+mod session;
 mod start_from;
 mod stream;
 mod table;
@@ -76,6 +78,7 @@ pub use run::{
     AveragesState, CHECKPOINT_FILE, CHECKPOINT_SCHEMA_VERSION, Checkpoint, Run, RunResult,
     checkpoint_trial, scenario_of,
 };
+pub use session::{Moved, Session, SessionError, SessionTruth};
 pub use start_from::{StartFrom, StartFromError, start_from};
 pub use stream::{Stream, stream_seed};
 pub use table::{

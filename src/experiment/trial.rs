@@ -107,7 +107,10 @@ impl TrialContext<'_> {
 
     /// Set-target mode: the arm at a random target pose, the lamp's true position there and
     /// what the cameras see of it, `u_target`; then back to rest if the scenario says so.
-    fn set_target(&mut self, rec: &mut TrialRecord) -> Result<(Point3<f64>, Vector4<f64>), Failed> {
+    pub(super) fn set_target(
+        &mut self,
+        rec: &mut TrialRecord,
+    ) -> Result<(Point3<f64>, Vector4<f64>), Failed> {
         let motion = self.target_motion(rec)?;
         let at_target = self
             .rig
