@@ -24,7 +24,15 @@ fn main() {
         println!("cargo:rerun-if-changed={path}");
     }
     let commit = git(&["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".into());
-    let dirty = match git(&["status", "--porcelain", "--untracked-files=no"]) {
+    // `--no-optional-locks`: `git status` would otherwise refresh and rewrite .git/index, which
+    // is watched above, so the next build (e.g. the Python extension's after `cargo build`)
+    // would run this script again and recompile the library for nothing.
+    let dirty = match git(&[
+        "--no-optional-locks",
+        "status",
+        "--porcelain",
+        "--untracked-files=no",
+    ]) {
         Some(s) => (!s.is_empty()).to_string(),
         None => "unknown".into(),
     };
