@@ -6,7 +6,6 @@
 
 use super::support::EmulatorProcess;
 use crate::common::{bin, fresh_path};
-use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -15,33 +14,7 @@ use std::time::{Duration, Instant};
 /// so that the interrupted run and its resumption can both connect to the same address (the
 /// one in the scenario the checkpoint holds).
 fn serving(max_seconds: u32) -> EmulatorProcess {
-    let mut child = bin()
-        .args([
-            "emulate-controller",
-            "--listen",
-            "127.0.0.1:0",
-            "--tick-ms",
-            "8",
-            "--max-seconds",
-            &max_seconds.to_string(),
-        ])
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("start the emulator");
-    let mut stdout = BufReader::new(child.stdout.take().unwrap());
-    let mut line = String::new();
-    stdout.read_line(&mut line).unwrap();
-    let addr = line
-        .trim()
-        .strip_prefix("listening ")
-        .unwrap_or_else(|| panic!("unexpected first line {line:?}"))
-        .parse()
-        .unwrap();
-    EmulatorProcess {
-        child,
-        stdout,
-        addr,
-    }
+    EmulatorProcess::spawn_with(max_seconds, false)
 }
 
 fn text(o: &Output) -> String {

@@ -68,19 +68,28 @@ pub struct EmulatorProcess {
 }
 
 impl EmulatorProcess {
-    /// Starts it, ending after `max_seconds` at most, and reads the address it listens on.
+    /// Starts it for one session (`--once`), ending after `max_seconds` at most, and reads the
+    /// address it listens on.
     pub fn spawn(max_seconds: u32) -> EmulatorProcess {
+        Self::spawn_with(max_seconds, true)
+    }
+
+    /// [`EmulatorProcess::spawn`], serving one session after the other unless `once`.
+    pub fn spawn_with(max_seconds: u32, once: bool) -> EmulatorProcess {
+        let max = max_seconds.to_string();
+        let mut args = vec![
+            "emulate-controller",
+            "--listen",
+            "127.0.0.1:0",
+            "--tick-ms",
+            "8",
+        ];
+        if once {
+            args.push("--once");
+        }
+        args.extend(["--max-seconds", max.as_str()]);
         let mut child = bin()
-            .args([
-                "emulate-controller",
-                "--listen",
-                "127.0.0.1:0",
-                "--tick-ms",
-                "8",
-                "--once",
-                "--max-seconds",
-                &max_seconds.to_string(),
-            ])
+            .args(&args)
             .stdout(Stdio::piped())
             .spawn()
             .expect("start the emulator");
