@@ -32,23 +32,6 @@ use visuomotor::experiment::{self, LearnerPolicy, Run, RunSummary, Stream};
 use visuomotor::learn::{self, LearnerConfig, LearnerState, NearestTable, NearestTableConfig};
 use visuomotor::scenario::{RigKind, Scenario};
 
-/// The nearest table of the scenario's learner: its size, `t_max`, `ε'` schedule, `min_dv_px`
-/// and initial ranges (the example's table before it became the built-in `nearest_table`).
-fn table_config(learner: &LearnerConfig) -> NearestTableConfig {
-    let (eps_prime, min_dv_px) = match learner {
-        LearnerConfig::NeuralGas(c) => (c.eps_prime, c.min_dv_px),
-        LearnerConfig::ExtendedSom(c) => (c.eps_prime, c.min_dv_px),
-        LearnerConfig::NearestTable(c) => (c.eps_prime, c.min_dv_px),
-    };
-    NearestTableConfig {
-        units: learner.units(),
-        t_max: learner.t_max(),
-        eps_prime,
-        init: learner.init().clone(),
-        min_dv_px,
-    }
-}
-
 struct Args {
     scenario: PathBuf,
     trials: Option<usize>,
@@ -129,7 +112,7 @@ fn main() -> Result<()> {
 
     // The learner of one's own, through the same loop as the built-in ones.
     let table_dir = a.out.join("nearest_table");
-    let table = NearestTable::new(table_config(&scn.learner.config), seed)?;
+    let table = NearestTable::new(NearestTableConfig::of_learner(&scn.learner.config), seed)?;
     let mut policy = LearnerPolicy::named(Box::new(table), "nearest_table");
     eprintln!(
         "nearest table: {} trials into {}",

@@ -362,6 +362,24 @@ impl NearestTableConfig {
         )
     }
 
+    /// The table with the size, `t_max`, `ε'` schedule, `min_dv_px` and initial ranges of
+    /// `learner` (the comparison of `examples/own_learner.rs` and the benchmark's
+    /// `nearest_table`).
+    pub fn of_learner(learner: &LearnerConfig) -> Self {
+        let (eps_prime, min_dv_px) = match learner {
+            LearnerConfig::NeuralGas(c) => (c.eps_prime, c.min_dv_px),
+            LearnerConfig::ExtendedSom(c) => (c.eps_prime, c.min_dv_px),
+            LearnerConfig::NearestTable(c) => (c.eps_prime, c.min_dv_px),
+        };
+        NearestTableConfig {
+            units: learner.units(),
+            t_max: learner.t_max(),
+            eps_prime,
+            init: learner.init().clone(),
+            min_dv_px,
+        }
+    }
+
     /// The schedule values at step `t`: `ε'` as scheduled, every other one 0.
     pub fn params_at(&self, t: u64) -> StepParams {
         StepParams {

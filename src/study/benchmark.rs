@@ -132,7 +132,9 @@ impl Policy {
             Policy::NearestTable => {
                 s.policy = None;
                 if !matches!(s.learner.config, LearnerConfig::NearestTable(_)) {
-                    s.learner.config = LearnerConfig::NearestTable(table_of(&s.learner.config));
+                    s.learner.config = LearnerConfig::NearestTable(NearestTableConfig::of_learner(
+                        &s.learner.config,
+                    ));
                     s.learner.from = None;
                 }
             }
@@ -145,23 +147,6 @@ impl Policy {
         }
         s.validate().map_err(|e| e.to_string())?;
         Ok(s)
-    }
-}
-
-/// The nearest table with the size, `t_max`, `ε'`, `min_dv_px` and initial ranges of a
-/// scenario's learner (the comparison of `examples/own_learner.rs`).
-fn table_of(learner: &LearnerConfig) -> NearestTableConfig {
-    let (eps_prime, min_dv_px) = match learner {
-        LearnerConfig::NeuralGas(c) => (c.eps_prime, c.min_dv_px),
-        LearnerConfig::ExtendedSom(c) => (c.eps_prime, c.min_dv_px),
-        LearnerConfig::NearestTable(c) => (c.eps_prime, c.min_dv_px),
-    };
-    NearestTableConfig {
-        units: learner.units(),
-        t_max: learner.t_max(),
-        eps_prime,
-        init: learner.init().clone(),
-        min_dv_px,
     }
 }
 
