@@ -10,7 +10,7 @@
 //! - `rig/error.rs`: [`RigError`], every way a move can fail.
 //! - `rig/state.rs`: [`RigState`], a rig's state between trials, for a run's checkpoint.
 
-use crate::robot::{ArmModel, GeometryChange, Joints, MotionLimits, Segment};
+use crate::robot::{ArmModel, GeometryChange, Joints, LinkPoses, MotionLimits, Segment};
 use crate::safety::{CheckedMotion, SafetyChecker};
 use nalgebra::Point3;
 
@@ -43,6 +43,13 @@ pub trait Rig: Send {
     fn safety(&self) -> &SafetyChecker;
     /// Read the joint encoders (rad): the only truth a real arm gives.
     fn encoders(&mut self) -> Result<Joints, RigError>;
+    /// Every link posed by the model's forward kinematics at the encoder readings: the arm as
+    /// the cameras see it (what may hide the lamp). Reads the encoders once; a rig that knows
+    /// its poses already (the kinematic arm, between moves) gives them without recomputing.
+    fn link_poses(&mut self) -> Result<LinkPoses, RigError> {
+        let q = self.encoders()?;
+        Ok(self.model().link_poses(&q))
+    }
     /// Execute a checked motion and wait until the arm has settled.
     fn execute(&mut self, motion: &CheckedMotion) -> Result<MoveReport, RigError>;
     /// The lamp's true position (m, base frame): the simulator's truth, or on hardware the

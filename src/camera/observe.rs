@@ -9,7 +9,7 @@ use super::{
     DetectError, Detection, DetectionMethod, Frame, NUM_CAMERAS, NotVisibleCause, PinholeCamera,
     StereoCameras,
 };
-use crate::robot::{ArmModel, Joints};
+use crate::robot::{ArmModel, Joints, LinkPoses};
 use nalgebra::{Point3, Vector2, Vector4};
 use rand::Rng;
 
@@ -172,6 +172,26 @@ impl StereoCameras {
         Ok([a, b])
     }
 
+    /// [`StereoCameras::observe`] for links already posed (`poses`: the model's forward
+    /// kinematics at the joints, [`ArmModel::link_poses`]; [`crate::rig::Rig::link_poses`]).
+    pub fn observe_posed(
+        &self,
+        model: &ArmModel,
+        poses: &LinkPoses,
+        lamp: &Point3<f64>,
+        rng: &mut impl Rng,
+    ) -> Result<Vector4<f64>, DetectError> {
+        let shapes = posed_shapes(model, poses);
+        let a = self.observe_with(0, &shapes, lamp, rng)?;
+        let b = self.observe_with(1, &shapes, lamp, rng)?;
+        Ok(Vector4::new(
+            a.position.x,
+            a.position.y,
+            b.position.x,
+            b.position.y,
+        ))
+    }
+
     /// One camera's observation.
     pub fn observe_camera(
         &self,
@@ -278,11 +298,13 @@ impl StereoCameras {
             shade_all: centroid,
         };
         let mut on_f: Vec<Vec<f32>> = regions.render(&regions.spots, rng);
-        let region_max = on_f
-            .iter()
-            .flat_map(|b| b.iter().map(|&v| to_u8(v)))
-            .max()
-            .unwrap_or(0) as f64;
+        // The brightest rounded pixel: `to_u8` of the largest value, since rounding and
+        // clipping never reverse an order (and a NaN, which `f32::max` passes over, gives 0).
+        let region_max = to_u8(
+            on_f.iter()
+                .flat_map(|b| b.iter().copied())
+                .fold(f32::NEG_INFINITY, f32::max),
+        ) as f64;
         let ceiling = regions.bg + self.config.noise.arm_contrast + 6.0 * regions.sigma + 1.0;
         if region_max <= ceiling {
             // The regions may not hold the frame's brightest pixels: search the full frame.

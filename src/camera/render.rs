@@ -193,10 +193,25 @@ impl Spot {
     }
 }
 
-/// An 8-bit pixel value: round and clip.
+/// An 8-bit pixel value: round (half away from zero, as `f32::round`) and clip to 0..=255;
+/// NaN gives 0. The same value as `v.round().clamp(0.0, 255.0) as u8` for every `f32` (unit
+/// test below), without `roundf`, which the compiler does not inline on x86-64's baseline and
+/// which was 4% of a kinematic run's instructions (two calls a rendered pixel).
 #[inline]
 pub(crate) fn to_u8(v: f32) -> u8 {
-    v.round().clamp(0.0, 255.0) as u8
+    // NaN, and every value that rounds to -0, to -1 or below (all clip to 0). Values in
+    // (-0.5, 0) round to -0.0, which casts to 0 below as well.
+    if !(v > -0.5) {
+        return 0;
+    }
+    if v >= 254.5 {
+        return 255;
+    }
+    // Here -0.5 < v < 254.5: the cast truncates towards zero, and `v - t` is exact (the
+    // fractional part of a float is a float), so `frac >= 0.5` is the exact half-up test.
+    let t = v as i32;
+    let frac = v - t as f32;
+    (t + i32::from(frac >= 0.5)).max(0) as u8
 }
 
 /// Add sensor noise in place. With `sigma == 0` no random numbers are drawn.
@@ -270,5 +285,68 @@ pub(crate) fn render_full_over(
         width,
         height,
         data: quantize(base, sigma as f32, rng),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::to_u8;
+
+    fn reference(v: f32) -> u8 {
+        v.round().clamp(0.0, 255.0) as u8
+    }
+
+    /// Every float near each half-integer and integer of the range (where rounding turns),
+    /// the extremes, and a million random bit patterns (NaNs, infinities, subnormals).
+    #[test]
+    fn to_u8_is_round_then_clip_for_every_kind_of_float() {
+        let mut checked = 0usize;
+        let mut check = |v: f32| {
+            assert_eq!(
+                to_u8(v),
+                reference(v),
+                "v = {v:e} (bits {:#x})",
+                v.to_bits()
+            );
+            checked += 1;
+        };
+        for k in -4..=260 {
+            for base in [k as f32, k as f32 + 0.5] {
+                let (mut up, mut down) = (base, base);
+                for _ in 0..64 {
+                    check(up);
+                    check(down);
+                    up = up.next_up();
+                    down = down.next_down();
+                }
+            }
+        }
+        for v in [
+            0.0,
+            -0.0,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            1e-45,
+            -1e-45,
+        ] {
+            check(v);
+        }
+        // A fixed-seed xorshift over all bit patterns.
+        let mut x: u32 = 0x9e37_79b9;
+        for _ in 0..1_000_000 {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            check(f32::from_bits(x));
+            // and as often a value within the image's range
+            check(f32::from_bits(x).rem_euclid(300.0) - 20.0);
+        }
+        assert!(checked > 2_000_000);
     }
 }

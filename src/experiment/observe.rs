@@ -13,9 +13,9 @@ pub fn observe(
     cams: &StereoCameras,
     rng: &mut ChaCha8Rng,
 ) -> Result<Vector4<f64>, ObserveError> {
-    let q = rig.encoders()?;
+    let poses = rig.link_poses()?;
     let lamp = rig.lamp_truth()?;
-    Ok(cams.observe(rig.model(), &q, &lamp, rng)?)
+    Ok(cams.observe_posed(rig.model(), &poses, &lamp, rng)?)
 }
 
 /// The true lamp position of the target, for tests: forward kinematics of `q`.

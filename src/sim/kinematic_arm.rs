@@ -2,7 +2,7 @@
 //! instantaneously in wall time (their simulated duration is the trajectory's).
 
 use crate::rig::{MoveReport, Rig, RigError, RigState, verify_fresh};
-use crate::robot::{ArmModel, GeometryChange, Joints, MotionLimits, Segment};
+use crate::robot::{ArmModel, GeometryChange, Joints, LAMP_LINK, LinkPoses, MotionLimits, Segment};
 use crate::safety::{CheckedMotion, SafetyChecker};
 use nalgebra::Point3;
 
@@ -14,6 +14,10 @@ pub struct KinematicArm {
     safety: SafetyChecker,
     limits: MotionLimits,
     q: Joints,
+    /// The model's link poses at `q`, once computed: cleared whenever `q` or the model
+    /// changes, so the observation and the lamp's truth after a move share one forward
+    /// kinematics (the same values as computing them anew).
+    poses: Option<LinkPoses>,
     lamp: bool,
     elapsed: f64,
 }
@@ -33,9 +37,18 @@ impl KinematicArm {
             safety,
             limits,
             q: start,
+            poses: None,
             lamp: true,
             elapsed: 0.0,
         })
+    }
+}
+
+impl KinematicArm {
+    /// The link poses at the current angles (computed at most once per pose).
+    fn posed(&mut self) -> &LinkPoses {
+        let (model, q) = (&self.model, &self.q);
+        self.poses.get_or_insert_with(|| model.link_poses(q))
     }
 }
 
@@ -57,6 +70,7 @@ impl Rig for KinematicArm {
     }
     fn execute(&mut self, motion: &CheckedMotion) -> Result<MoveReport, RigError> {
         verify_fresh(&self.model, &self.q, motion)?;
+        self.poses = None;
         let tr = motion.trajectory();
         let cycles = tr.cycles();
         // The watchdog at every setpoint k = 1..=cycles, the zones tested only where they
@@ -75,8 +89,12 @@ impl Rig for KinematicArm {
             cycles,
         })
     }
+    fn link_poses(&mut self) -> Result<LinkPoses, RigError> {
+        Ok(*self.posed())
+    }
+    /// [`ArmModel::lamp_position`] at the current angles, from the poses at hand.
     fn lamp_truth(&mut self) -> Result<Point3<f64>, RigError> {
-        Ok(self.model.lamp_position(&self.q))
+        Ok(Point3::from(self.posed()[LAMP_LINK].translation.vector))
     }
     fn set_lamp(&mut self, on: bool) -> Result<(), RigError> {
         self.lamp = on;
@@ -86,6 +104,7 @@ impl Rig for KinematicArm {
         self.lamp
     }
     fn change_segment(&mut self, segment: Segment, delta: f64) -> Result<GeometryChange, RigError> {
+        self.poses = None;
         Ok(self.model.change_segment(segment, delta)?)
     }
     fn elapsed(&self) -> f64 {
@@ -103,6 +122,7 @@ impl Rig for KinematicArm {
         let q = Joints::from_column_slice(&state.get("q", 3)?);
         let elapsed = state.get("elapsed", 1)?[0];
         self.q = q;
+        self.poses = None;
         self.elapsed = elapsed;
         self.lamp = state.lamp;
         Ok(())
