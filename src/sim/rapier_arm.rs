@@ -193,6 +193,9 @@ impl RapierArm {
                     s.stiffness[k] as f32,
                     d as f32,
                 );
+                if s.solver_iterations == 1 {
+                    gate_limit(&mut link.joint);
+                }
             }
             self.world.step();
             if self.trace.is_some() {
@@ -445,6 +448,24 @@ fn read_urdf(path: &Path) -> Result<urdf_rs::Robot, RigError> {
     urdf_rs::read_from_string(&text).map_err(|e| parse(e.to_string()))
 }
 
+/// The URDF's stop of a commanded joint (rapier's joint limit) takes part in the step only
+/// while the joint is past it. rapier builds the limit's constraint from the joint's angle at
+/// the start of the step (`unit_joint_limit_constraint`): inside the limits its impulse is
+/// bounded to [-0, 0] and its bias is 0, so it applies no impulse, and the motor's target
+/// speed, clamped to what the limits allow, stays 0. The stop is the same hard stop; it only
+/// costs nothing while the arm is away from it (its row was about a tenth of a step: a
+/// quarter of the solver's rows, the motor's own limit clamp and a mass-matrix solve).
+/// The limits themselves stay in the joint; the test is rapier's own, in the same f32 values.
+/// Only with one solver iteration a step (the default): with more, rapier integrates the
+/// angle between its iterations and rebuilds the constraints from it, so a joint inside its
+/// limit at the start of the step may pass it within the step, and the limit stays on.
+fn gate_limit(joint: &mut MultibodyJoint) {
+    let q = joint.coords()[3];
+    let JointLimits { min, max, .. } = joint.data.limits[3];
+    let past = q < min || max < q;
+    joint.data.limit_axes.set(JointAxesMask::ANG_X, past);
+}
+
 /// Give the (cut) URDF to rapier's loader, without colliders.
 fn load_urdf(robot: &urdf_rs::Robot, path: &Path) -> UrdfRobot {
     let options = UrdfLoaderOptions {
@@ -545,6 +566,10 @@ fn build_world(
     world.gravity = Vector::new(0.0, 0.0, -9.81);
     world.integration_parameters.dt = (CONTROL_CYCLE / servo.substeps as f64) as f32;
     world.integration_parameters.num_solver_iterations = servo.solver_iterations;
+    // No continuous collision detection: the world has no colliders (`load_urdf`), so there
+    // is nothing for it to sweep, and its per-step pass over the bodies' motion (a test of
+    // every body against its CCD threshold) had nothing to act on.
+    world.integration_parameters.max_ccd_substeps = 0;
     let handles = urdf.insert_using_multibody_joints(
         &mut world.bodies,
         &mut world.colliders,

@@ -152,6 +152,37 @@ fn servo_settles_on_commanded_angles() {
     }
 }
 
+/// The URDF's joint stops are in the physics: the servo driving joint 1 (waist) 0.3 rad past
+/// its upper limit (`RapierArm::cycle` has no safety check, as a runaway controller would) is
+/// held at the stop. rapier's limit constraint takes part only while the joint is past it
+/// (`gate_limit` in src/sim/rapier_arm.rs): this is the case where it must act.
+#[test]
+fn a_joint_driven_past_its_stop_is_held_at_it() {
+    let model = ArmModel::puma562().unwrap();
+    let hi = model.joint_limits()[0].1;
+    let mut arm = rapier_arm(model);
+    let start = arm.state().0;
+    let mut setpoint = start;
+    let (mut max_q, mut q) = (f64::NEG_INFINITY, start[0]);
+    // Ramp the setpoint at 1 rad/s to 0.3 rad beyond the stop, then hold it there 2 s.
+    for c in 0..400 {
+        setpoint[0] = (start[0] + 0.02 * c as f64).min(hi + 0.3);
+        arm.cycle(&setpoint);
+        q = arm.state().0[0];
+        max_q = max_q.max(q);
+    }
+    assert!(setpoint[0] > hi + 0.29, "the setpoint went past the stop");
+    assert!(
+        max_q < hi + 0.01,
+        "joint 1 reached {max_q:.4} rad, {:.4} rad past its stop at {hi:.4}",
+        max_q - hi
+    );
+    assert!(
+        (q - hi).abs() < 0.01,
+        "joint 1 ended at {q:.4} rad, not against its stop at {hi:.4}"
+    );
+}
+
 #[test]
 fn command_outside_the_limits_is_rejected_without_motion() {
     let model = ArmModel::puma562().unwrap();
