@@ -115,7 +115,7 @@ pub fn count_label(x: f64) -> String {
 }
 
 /// The 1-2-5 values of each decade between `lo` and `hi` (`lo > 0`), for a log axis's labels.
-fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+pub(super) fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     let mut ticks = Vec::new();
     let mut decade = 10f64.powf(lo.log10().floor());
     while decade <= hi && ticks.len() < 60 {
