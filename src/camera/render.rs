@@ -201,7 +201,7 @@ impl Spot {
 pub(crate) fn to_u8(v: f32) -> u8 {
     // NaN, and every value that rounds to -0, to -1 or below (all clip to 0). Values in
     // (-0.5, 0) round to -0.0, which casts to 0 below as well.
-    if !(v > -0.5) {
+    if v.is_nan() || v <= -0.5 {
         return 0;
     }
     if v >= 254.5 {
