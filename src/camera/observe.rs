@@ -148,13 +148,7 @@ impl StereoCameras {
         lamp: &Point3<f64>,
         rng: &mut impl Rng,
     ) -> Result<Vector4<f64>, DetectError> {
-        let [a, b] = self.observe_detailed(model, joints, lamp, rng)?;
-        Ok(Vector4::new(
-            a.position.x,
-            a.position.y,
-            b.position.x,
-            b.position.y,
-        ))
+        self.observe_posed(model, &model.link_poses(joints), lamp, rng)
     }
 
     /// [`StereoCameras::observe`] with the detector's details for both cameras.
@@ -165,11 +159,7 @@ impl StereoCameras {
         lamp: &Point3<f64>,
         rng: &mut impl Rng,
     ) -> Result<[Detection; NUM_CAMERAS], DetectError> {
-        let poses = model.link_poses(joints);
-        let shapes = posed_shapes(model, &poses);
-        let a = self.observe_with(0, &shapes, lamp, rng)?;
-        let b = self.observe_with(1, &shapes, lamp, rng)?;
-        Ok([a, b])
+        self.detect_posed(model, &model.link_poses(joints), lamp, rng)
     }
 
     /// [`StereoCameras::observe`] for links already posed (`poses`: the model's forward
@@ -181,15 +171,27 @@ impl StereoCameras {
         lamp: &Point3<f64>,
         rng: &mut impl Rng,
     ) -> Result<Vector4<f64>, DetectError> {
-        let shapes = posed_shapes(model, poses);
-        let a = self.observe_with(0, &shapes, lamp, rng)?;
-        let b = self.observe_with(1, &shapes, lamp, rng)?;
+        let [a, b] = self.detect_posed(model, poses, lamp, rng)?;
         Ok(Vector4::new(
             a.position.x,
             a.position.y,
             b.position.x,
             b.position.y,
         ))
+    }
+
+    /// Both cameras' detections for links already posed.
+    fn detect_posed(
+        &self,
+        model: &ArmModel,
+        poses: &LinkPoses,
+        lamp: &Point3<f64>,
+        rng: &mut impl Rng,
+    ) -> Result<[Detection; NUM_CAMERAS], DetectError> {
+        let shapes = posed_shapes(model, poses);
+        let a = self.observe_with(0, &shapes, lamp, rng)?;
+        let b = self.observe_with(1, &shapes, lamp, rng)?;
+        Ok([a, b])
     }
 
     /// One camera's observation.
