@@ -56,7 +56,7 @@ fn span(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 
 /// Whether `b` is drawn on a log axis: not counts, every mean positive, the means spanning more
 /// than [`LOG_SPAN`]. Interval ends below the axis (a t interval of few seeds may reach below
-/// zero) are cut at its bottom.
+/// zero) are cut at its bottom; so on a linear axis at 0 when no mean is negative.
 fn log_axis(b: &Bars) -> bool {
     !b.integer && span(values(b, false)).is_some_and(|(lo, hi)| lo > 0.0 && hi / lo > LOG_SPAN)
 }
@@ -155,7 +155,11 @@ where
             y0
         );
     } else {
-        let (lo, mut hi) = (lo.min(0.0), hi.max(0.0));
+        // Means that are all non-negative (errors, counts) put the axis at 0, and an
+        // interval reaching below (a t interval of few seeds) is cut there.
+        let nonnegative = span(values(b, false)).is_none_or(|(m, _)| m >= 0.0);
+        let lo = if nonnegative { 0.0 } else { lo.min(0.0) };
+        let (lo, mut hi) = (lo, hi.max(0.0));
         if hi <= lo {
             hi = lo + 1.0;
         }
