@@ -453,9 +453,11 @@ fn read_urdf(path: &Path) -> Result<urdf_rs::Robot, RigError> {
 /// the start of the step (`unit_joint_limit_constraint`): inside the limits its impulse is
 /// bounded to [-0, 0] and its bias is 0, so it applies no impulse, and the motor's target
 /// speed, clamped to what the limits allow, stays 0. The stop is the same hard stop; it only
-/// costs nothing while the arm is away from it (its row was about a tenth of a step: a
-/// quarter of the solver's rows, the motor's own limit clamp and a mass-matrix solve).
-/// The limits themselves stay in the joint; the test is rapier's own, in the same f32 values.
+/// costs nothing while the arm is away from it (it cost about 3k of a step's 52.7k
+/// instructions: a quarter of the solver's rows, the motor's own limit clamp and a
+/// mass-matrix solve). The limits themselves stay in the joint; the test is rapier's own, in
+/// the same f32 values. A joint the URDF gives no limits (continuous) keeps rapier's default
+/// of +-f32::MAX and is never past them.
 /// Only with one solver iteration a step (the default): with more, rapier integrates the
 /// angle between its iterations and rebuilds the constraints from it, so a joint inside its
 /// limit at the start of the step may pass it within the step, and the limit stays on.
