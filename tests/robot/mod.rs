@@ -183,6 +183,32 @@ fn a_joint_driven_past_its_stop_is_held_at_it() {
     );
 }
 
+/// The kinematic arm hands out the link poses it computed since its last change
+/// (`Rig::link_poses`, and its lamp's truth from them): after a move, a segment change and a
+/// restored state they are the model's forward kinematics at the angles and geometry then, bit
+/// for bit (each check first fills the arm's copy, so a change that left it stale would fail).
+#[test]
+fn the_kinematic_arms_poses_follow_its_moves_segment_changes_and_restored_states() {
+    let mut arm = kinematic_arm(ArmModel::puma562().unwrap());
+    let check = |arm: &mut dyn Rig, what: &str| {
+        let q = arm.encoders().unwrap();
+        let poses = arm.link_poses().unwrap();
+        assert_eq!(poses, arm.model().link_poses(&q), "poses {what}");
+        let lamp = arm.lamp_truth().unwrap();
+        assert_eq!(lamp, arm.model().lamp_position(&q), "lamp {what}");
+    };
+    check(&mut arm, "at the start");
+    move_to(&mut arm, &Joints::new(0.3, 0.2, -1.4)).unwrap();
+    check(&mut arm, "after a move");
+    arm.change_segment(Segment::Tool, 0.100).unwrap();
+    check(&mut arm, "after a segment change");
+    let saved = arm.save_state().unwrap();
+    move_to(&mut arm, &Joints::new(-0.2, 0.1, -1.0)).unwrap();
+    check(&mut arm, "after a second move");
+    arm.restore_state(&saved).unwrap();
+    check(&mut arm, "after a restored state");
+}
+
 #[test]
 fn command_outside_the_limits_is_rejected_without_motion() {
     let model = ArmModel::puma562().unwrap();
