@@ -6,6 +6,7 @@ import _thread
 import json
 import pathlib
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -105,9 +106,27 @@ def test_ctrl_c_stops_after_the_trial_with_a_checkpoint_then_resume_finishes(tmp
     full = tmp_path / "full"
     visuomotor.run(scn, full, oracle=False)
     out = tmp_path / "stopped"
-    threading.Timer(0.5, _thread.interrupt_main).start()
-    with pytest.raises(KeyboardInterrupt):
-        visuomotor.run(scn, out, oracle=False)
+    # Ctrl-C once the run is under way (100 rows of trials.csv), not after a fixed time: the
+    # 3000 kinematic trials can take less than half a second, and a timer of 0.5 s then fired
+    # after the run had ended (no KeyboardInterrupt in the test, one at pytest's exit).
+    done = threading.Event()
+
+    def interrupt_when_under_way():
+        csv = out / "trials.csv"
+        while not done.is_set():
+            if csv.exists() and csv.read_text().count("\n") > 100:
+                _thread.interrupt_main()
+                return
+            time.sleep(0.001)
+
+    watcher = threading.Thread(target=interrupt_when_under_way)
+    watcher.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            visuomotor.run(scn, out, oracle=False)
+    finally:
+        done.set()
+        watcher.join()
     cp = json.loads((out / "checkpoint.json").read_text())
     assert 0 < cp["trial"] < 3000 and not cp["finished"]
     rows = (out / "trials.csv").read_text().splitlines()
