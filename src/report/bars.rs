@@ -62,10 +62,11 @@ fn log_axis(b: &Bars) -> bool {
 }
 
 /// Draw the bars, whiskers and axes of `b` on `$area` with the y coordinate `$y` (a linear or
-/// a log range), the bars rising from `$base`.
+/// a log range), the bars rising from `$base`, the whiskers cut at `$floor` (the axis's bottom
+/// where it is cut).
 macro_rules! draw_bars {
-    ($area:expr, $b:expr, $path:expr, $y:expr, $base:expr) => {{
-        let (b, path, base): (&Bars, &Path, f64) = ($b, $path, $base);
+    ($area:expr, $b:expr, $path:expr, $y:expr, $base:expr, $floor:expr) => {{
+        let (b, path, base, floor): (&Bars, &Path, f64, f64) = ($b, $path, $base, $floor);
         let n = b.groups.len().max(1) as f64;
         let groups = b.groups.clone();
         let integer = b.integer;
@@ -116,7 +117,7 @@ macro_rules! draw_bars {
                 let (a, z) = ci?;
                 let c = x0(g) + width * 0.45;
                 Some(PathElement::new(
-                    vec![(c, a.max(base)), (c, z)],
+                    vec![(c, a.max(floor)), (c, z)],
                     BLACK.stroke_width(2),
                 ))
             });
@@ -152,6 +153,7 @@ where
             b,
             path,
             (y0..y1).log_scale().with_key_points(ticks),
+            y0,
             y0
         );
     } else {
@@ -169,7 +171,8 @@ where
             b,
             path,
             (lo - if lo < 0.0 { pad } else { 0.0 })..(hi + pad),
-            0.0
+            0.0,
+            if nonnegative { 0.0 } else { f64::NEG_INFINITY }
         );
     }
     // The legend: a swatch and the policy's name per series, top to bottom.
