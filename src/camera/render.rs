@@ -207,11 +207,12 @@ pub(crate) fn to_u8(v: f32) -> u8 {
     if v >= 254.5 {
         return 255;
     }
-    // Here -0.5 < v < 254.5: the cast truncates towards zero, and `v - t` is exact (the
-    // fractional part of a float is a float), so `frac >= 0.5` is the exact half-up test.
-    let t = v as i32;
-    let frac = v - t as f32;
-    (t + i32::from(frac >= 0.5)).max(0) as u8
+    // Here -0.5 < v < 254.5: the cast truncates towards zero (to 0 for the negative values),
+    // and `v - t` is exact (the fractional part of a float is a float), so `frac >= 0.5` is the
+    // exact half-up test and the sum lies in 0..=254.
+    let t = v as u8;
+    let frac = v - f32::from(t);
+    t + u8::from(frac >= 0.5)
 }
 
 /// Add sensor noise in place. With `sigma == 0` no random numbers are drawn.

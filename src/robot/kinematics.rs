@@ -39,8 +39,12 @@ impl ArmModel {
 
     /// Position of the lamp (m, base frame).
     pub fn lamp_position(&self, q: &Joints) -> Point3<f64> {
-        let p = self.link_poses(q)[LAMP_LINK];
-        Point3::from(p.translation.vector)
+        Self::lamp_of(&self.link_poses(q))
+    }
+
+    /// The lamp's position (m, base frame) in links already posed ([`Self::link_poses`]).
+    pub fn lamp_of(poses: &LinkPoses) -> Point3<f64> {
+        Point3::from(poses[LAMP_LINK].translation.vector)
     }
 
     /// Joint angles that put the lamp at `p` (m), by damped Newton iterations on the analytic

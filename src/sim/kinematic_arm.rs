@@ -2,7 +2,7 @@
 //! instantaneously in wall time (their simulated duration is the trajectory's).
 
 use crate::rig::{MoveReport, Rig, RigError, RigState, verify_fresh};
-use crate::robot::{ArmModel, GeometryChange, Joints, LAMP_LINK, LinkPoses, MotionLimits, Segment};
+use crate::robot::{ArmModel, GeometryChange, Joints, LinkPoses, MotionLimits, Segment};
 use crate::safety::{CheckedMotion, SafetyChecker};
 use nalgebra::Point3;
 
@@ -94,7 +94,7 @@ impl Rig for KinematicArm {
     }
     /// [`ArmModel::lamp_position`] at the current angles, from the poses at hand.
     fn lamp_truth(&mut self) -> Result<Point3<f64>, RigError> {
-        Ok(Point3::from(self.posed()[LAMP_LINK].translation.vector))
+        Ok(ArmModel::lamp_of(self.posed()))
     }
     fn set_lamp(&mut self, on: bool) -> Result<(), RigError> {
         self.lamp = on;
